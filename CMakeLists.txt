@@ -64,11 +64,15 @@ add_library(kincal
   src/forward_kinematics.cpp
   src/jacobian.cpp
   src/measurement.cpp
+  src/orientation.cpp
   src/error_statistics.cpp
   src/column_scaling.cpp
   src/detail/singular_values.cpp
   src/identifiability.cpp
   src/levenberg_marquardt.cpp
+  src/robust_loss.cpp
+  src/measurement_residuals.cpp
+  src/suspicious_measurements.cpp
   src/calibration_pipeline.cpp
   src/ceres_calibration.cpp
   src/monte_carlo.cpp

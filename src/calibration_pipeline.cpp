@@ -1,6 +1,8 @@
 #include "kincal/calibration_pipeline.hpp"
 
-#include "kincal/jacobian.hpp"
+#include <algorithm>
+
+#include "kincal/measurement_residuals.hpp"
 
 namespace kincal {
 
@@ -16,25 +18,27 @@ CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet&
   options.validate();
   const Eigen::VectorXd start =
       initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
-  const std::vector<Eigen::VectorXd> qs = configurations(data);
+  // The analysis has already kept the condition number below its threshold; the solver's own
+  // check is there for direct callers, and must not refuse what the analysis accepted.
+  SolverOptions solver = options.solver;
+  solver.max_condition =
+      std::max(solver.max_condition, 1e3 * options.analysis.condition_threshold);
   CalibrationRun run;
-  run.nominal_analysis = analyzeIdentifiability(
-      model, identificationJacobian(model, qs, start, Rows::kPosition), candidates,
-      options.analysis);
+  run.nominal_analysis = analyzeIdentifiability(model, weightedJacobian(model, data, start),
+                                                candidates, options.analysis);
   run.analysis = run.nominal_analysis;
-  run.result = calibrate(model, data, run.analysis.identifiable, options.solver, start);
+  run.result = calibrate(model, data, run.analysis.identifiable, solver, start);
   if (!options.reanalyze_at_estimate || !run.result.usable()) return run;
 
   IdentifiabilityResult at_estimate = analyzeIdentifiability(
-      model, identificationJacobian(model, qs, run.result.error, Rows::kPosition), candidates,
-      options.analysis);
+      model, weightedJacobian(model, data, run.result.error), candidates, options.analysis);
   if (at_estimate.identifiable == run.analysis.identifiable) return run;
   // Parameters dropped by the second analysis go back to their starting values: they are
   // solved from the start again, with the set the estimate's geometry supports.
   Eigen::VectorXd restart = run.result.error;
   for (int k : at_estimate.removed) restart[k] = start[k];
   CalibrationResult second =
-      calibrate(model, data, at_estimate.identifiable, options.solver, restart);
+      calibrate(model, data, at_estimate.identifiable, solver, restart);
   if (!second.usable()) return run;
   second.initial = run.result.initial;
   std::vector<IterationRecord> history = run.result.history;

@@ -215,7 +215,14 @@ CalibrationResult calibrateWithCeres(const KinematicModel& model, const Measurem
                      std::to_string(result.error.size()) + " entries, the model " +
                      std::to_string(n) + " parameters");
   }
-  const std::string invalid = detail::describeInvalid(model, data, parameters, result.error);
+  std::string invalid = detail::describeInvalid(model, data, parameters, result.error);
+  if (invalid.empty() && (!isPlainPositionSet(data) || options.loss.loss != RobustLoss::kNone ||
+                          !model.targets.empty())) {
+    invalid =
+        "the Ceres comparator solves the paper's problem only (positions of one target, "
+        "unit weights, least squares); use kincal's own solver for orientations, weights, "
+        "several targets or a robust loss";
+  }
   if (!invalid.empty()) {
     result.status = SolverStatus::kInvalidProblem;
     result.message = invalid;

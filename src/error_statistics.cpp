@@ -37,7 +37,7 @@ std::vector<double> positionErrorNorms(const KinematicModel& model, const Eigen:
   std::vector<double> norms;
   norms.reserve(data.measurements.size());
   for (const Measurement& m : data.measurements) {
-    const Eigen::Vector3d p_model_mm = forwardKinematics(model, m.q, error).translation();
+    const Eigen::Vector3d p_model_mm = forwardKinematics(model, m.q, error, m.target).translation();
     norms.push_back((m.p_world_tcp_mm - p_model_mm).norm());
   }
   return norms;

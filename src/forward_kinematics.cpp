@@ -15,11 +15,17 @@ double transformValue(const ElementaryTransform& transform, const Eigen::VectorX
 
 Eigen::Isometry3d forwardKinematics(const KinematicModel& model, const Eigen::VectorXd& q,
                                     const Eigen::VectorXd& error) {
+  return forwardKinematics(model, q, error, -1);
+}
+
+Eigen::Isometry3d forwardKinematics(const KinematicModel& model, const Eigen::VectorXd& q,
+                                    const Eigen::VectorXd& error, int target) {
   // The frame is carried as (R, o) and each elementary transform touches only the columns it
   // changes: a third of the work of multiplying 4x4 transforms.
   detail::Frame frame;
   for (size_t k = 0; k < model.chain.size(); ++k) {
     const ElementaryTransform& t = model.chain[k];
+    if (!t.onPathTo(target)) continue;
     const double e = error.size() == 0 ? 0.0 : error[static_cast<Eigen::Index>(k)];
     const double value = transformValue(t, q, e);
     if (t.isRotation()) {

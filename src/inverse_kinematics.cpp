@@ -382,32 +382,6 @@ Eigen::Isometry3d jointJacobian(const KinematicModel& model, const Eigen::Vector
   return T;
 }
 
-Eigen::Vector3d orientationError(const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R_actual) {
-  Eigen::Quaterniond d(R_target * R_actual.transpose());
-  d.normalize();
-  if (d.w() < 0.0) d.coeffs() = -d.coeffs();
-  const double s = d.vec().norm();
-  if (s < 1e-300) return 2.0 * d.vec();
-  return (2.0 * std::atan2(s, d.w()) / s) * d.vec();
-}
-
-Eigen::Matrix3d rotationFromRollPitchYaw(double roll_rad, double pitch_rad, double yaw_rad) {
-  return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-Eigen::Vector3d rollPitchYawFromRotation(const Eigen::Matrix3d& R) {
-  const double cos_pitch = std::hypot(R(0, 0), R(1, 0));
-  const double pitch = std::atan2(-R(2, 0), cos_pitch);
-  if (cos_pitch < 1e-12) {
-    // Gimbal lock: only yaw - roll (pitch = +pi/2) or yaw + roll (pitch = -pi/2) is defined.
-    return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};
-  }
-  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
-}
-
 IkResult solveInverseKinematics(const KinematicModel& model, const IkTarget& target,
                                 const Eigen::VectorXd& q_start, const IkOptions& options,
                                 const Eigen::VectorXd& error) {

@@ -51,7 +51,8 @@ void constantTerms(const KinematicModel& model, const Eigen::VectorXd& error, do
 // once) and poseJacobian (per call) give the same bits. `origins`: 3 doubles per transform.
 Eigen::Isometry3d jacobianFromTerms(const KinematicModel& model, const Eigen::VectorXd& q,
                                     const double* c0, const double* s0, Rows rows,
-                                    Eigen::Ref<Eigen::MatrixXd> J_out, double* origins) {
+                                    Eigen::Ref<Eigen::MatrixXd> J_out, double* origins,
+                                    int target) {
   const size_t n = model.chain.size();
   const bool with_orientation = rows == Rows::kPose;
   // One forward pass gives the world axis and origin of the frame each transform acts in. A
@@ -62,6 +63,10 @@ Eigen::Isometry3d jacobianFromTerms(const KinematicModel& model, const Eigen::Ve
     const ElementaryTransform& t = model.chain[k];
     const Eigen::Index col = static_cast<Eigen::Index>(k);
     const int a = static_cast<int>(t.axis);
+    if (!t.onPathTo(target)) {
+      J_out.col(col).setZero();
+      continue;
+    }
     J_out.block<3, 1>(0, col) = frame.R.col(a);
     if (t.isRotation()) {
       for (int r = 0; r < 3; ++r) origins[3 * k + r] = frame.o[r];
@@ -81,7 +86,7 @@ Eigen::Isometry3d jacobianFromTerms(const KinematicModel& model, const Eigen::Ve
   }
   const Eigen::Vector3d p_world_tcp = frame.o;
   for (size_t k = 0; k < n; ++k) {
-    if (!model.chain[k].isRotation()) continue;
+    if (!model.chain[k].isRotation() || !model.chain[k].onPathTo(target)) continue;
     const Eigen::Index col = static_cast<Eigen::Index>(k);
     const Eigen::Vector3d axis_world = J_out.block<3, 1>(0, col);
     detail::leverColumn(axis_world.data(), origins + 3 * k, p_world_tcp, &J_out(0, col),
@@ -97,13 +102,13 @@ Eigen::Isometry3d jacobianFromTerms(const KinematicModel& model, const Eigen::Ve
 
 Eigen::Isometry3d poseJacobian(const KinematicModel& model, const Eigen::VectorXd& q,
                                const Eigen::VectorXd& error, Rows rows,
-                               Eigen::Ref<Eigen::MatrixXd> J_out) {
+                               Eigen::Ref<Eigen::MatrixXd> J_out, int target) {
   const size_t n = model.chain.size();
   Scratch scratch(5 * n);
   double* c0 = scratch.data();
   double* s0 = c0 + n;
   constantTerms(model, error, c0, s0);
-  return jacobianFromTerms(model, q, c0, s0, rows, J_out, s0 + n);
+  return jacobianFromTerms(model, q, c0, s0, rows, J_out, s0 + n, target);
 }
 
 Eigen::MatrixXd identificationJacobian(const KinematicModel& model,
@@ -120,7 +125,7 @@ Eigen::MatrixXd identificationJacobian(const KinematicModel& model,
   constantTerms(model, error, c0, s0);
   for (size_t i = 0; i < configurations.size(); ++i) {
     jacobianFromTerms(model, configurations[i], c0, s0, rows,
-                      J.middleRows(r * static_cast<Eigen::Index>(i), r), s0 + n);
+                      J.middleRows(r * static_cast<Eigen::Index>(i), r), s0 + n, -1);
   }
   return J;
 }

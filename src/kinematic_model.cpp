@@ -74,6 +74,31 @@ void validateModel(const KinematicModel& model) {
     }
     ++uses[static_cast<size_t>(t.joint)];
   }
+  bool in_targets = false;
+  for (const ElementaryTransform& t : model.chain) {
+    if (t.target >= static_cast<int>(model.targets.size())) {
+      throw InputError(where + ": parameter '" + t.parameter_name + "' belongs to target " +
+                       std::to_string(t.target) + ", the model has " +
+                       std::to_string(model.targets.size()) + " targets");
+    }
+    if (t.target >= 0) {
+      in_targets = true;
+      if (t.joint >= 0) {
+        throw InputError(where + ": target transform '" + t.parameter_name +
+                         "' carries a joint; a target is fixed to the flange");
+      }
+    } else if (in_targets) {
+      throw InputError(where + ": transform '" + t.parameter_name +
+                       "' of the common chain comes after a target's transforms; the targets "
+                       "must come last");
+    }
+  }
+  std::set<std::string> target_names;
+  for (const std::string& name : model.targets) {
+    if (name.empty() || !target_names.insert(name).second) {
+      throw InputError(where + ": target name '" + name + "' is empty or used twice");
+    }
+  }
   std::set<std::string> joint_names;
   for (size_t j = 0; j < model.joints.size(); ++j) {
     const Joint& joint = model.joints[j];
@@ -89,6 +114,37 @@ void validateModel(const KinematicModel& model) {
                        "' has its lower limit not below its upper limit");
     }
   }
+}
+
+int findTarget(const KinematicModel& model, const std::string& name) {
+  for (size_t k = 0; k < model.targets.size(); ++k) {
+    if (model.targets[k] == name) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+KinematicModel withTarget(const KinematicModel& model, const std::string& name,
+                          const Eigen::Vector3d& offset_tcp_mm) {
+  if (findTarget(model, name) >= 0) {
+    throw InputError("model '" + model.name + "': target '" + name + "' exists already");
+  }
+  KinematicModel out = model;
+  const int index = static_cast<int>(out.targets.size());
+  out.targets.push_back(name);
+  ChainRow row{"target." + name, RowConvention::kElementary, parameterCount(out), 3};
+  const char* axes[] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    ElementaryTransform t;
+    t.motion = Motion::kTranslation;
+    t.axis = static_cast<Axis>(a);
+    t.nominal = offset_tcp_mm[a];
+    t.parameter_name = row.name + "." + axes[a];
+    t.target = index;
+    out.chain.push_back(t);
+  }
+  out.rows.push_back(row);
+  validateModel(out);
+  return out;
 }
 
 bool withinLimits(const KinematicModel& model, const Eigen::VectorXd& q) {

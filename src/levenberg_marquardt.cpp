@@ -1,6 +1,7 @@
 #include "kincal/levenberg_marquardt.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,50 +12,105 @@
 #include "detail/problem_checks.hpp"
 #include "detail/residual_statistics.hpp"
 #include "kincal/input_error.hpp"
+#include "kincal/robust_loss.hpp"
 
 namespace kincal {
 namespace {
 
-// The normal equations J^T J, J^T b of the free parameters, built pose by pose in blocks, and
-// the residuals alone. Everything is sized once, at construction: evaluating allocates nothing.
+// The normal equations J^T W J, J^T W b of the free parameters, built measurement by
+// measurement in blocks, and the residuals alone. W holds the inverse variances of the
+// components and the robust weights rho'(s). Everything is sized once, at construction:
+// evaluating allocates nothing.
 class NormalEquations {
  public:
   NormalEquations(const KinematicModel& model, const MeasurementSet& data,
-                  const std::vector<int>& parameters)
+                  const std::vector<int>& parameters, const RobustLossSpec& loss)
       : data_(data),
+        loss_(loss),
         kernel_(model, parameters),
         terms_(kernel_, data),
         constants_(kernel_),
+        plain_(isPlainPositionSet(data) && loss.loss == RobustLoss::kNone &&
+               !kernel_.hasTargets()),
+        max_rows_(hasOrientation(data) ? 6 : 3),
         p_(static_cast<Eigen::Index>(parameters.size())),
         block_poses_(std::min(kBlockPoses, std::max(data.size(), 1))),
-        J_block_(3 * block_poses_, p_),
-        b_block_(3 * block_poses_),
+        J_block_(max_rows_ * block_poses_, p_),
+        b_block_(max_rows_ * block_poses_),
         scratch_(static_cast<size_t>(6 * std::max(kernel_.freeRotations(), 1))) {}
 
   /// Sets the parameter errors (size parameterCount) at which to evaluate.
   void setError(const Eigen::VectorXd& error) { constants_.set(kernel_, error); }
 
-  /// J^T J (lower triangle) and J^T b of the unscaled free-parameter Jacobian at the current
-  /// errors, and the norm of each pose's residual in `norms`. Returns |b|^2 (mm^2).
-  double normalEquations(Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtb, double* norms) {
+  /// J^T W J (lower triangle) and J^T W b of the unscaled free-parameter Jacobian at the
+  /// current errors, the norm of each measurement's position error (mm) in `norms` and its
+  /// squared weighted residual in `weighted`. Returns the cost sum rho(s) (sigma^2; mm^2 for
+  /// the paper's problem).
+  double normalEquations(Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtb, double* norms,
+                         double* weighted) {
     JtJ.setZero();
     Jtb.setZero();
     double cost = 0.0;
     for (int first = 0; first < data_.size(); first += block_poses_) {
       const int count = std::min(block_poses_, data_.size() - first);
-      const Eigen::Index rows = 3 * count;
+      Eigen::Index rows = 0;
       for (int k = 0; k < count; ++k) {
         const int i = first + k;
-        double* J = J_block_.data() + 3 * k;
-        const Eigen::Vector3d p = detail::chainPositionAndJacobian(
-            kernel_, constants_, terms_.of(i), J, 1, J_block_.outerStride(), scratch_.data());
-        const Eigen::Vector3d b = data_.measurements[static_cast<size_t>(i)].p_world_tcp_mm - p;
-        b_block_.segment<3>(3 * k) = b;
-        const double squared = b.squaredNorm();
-        norms[i] = std::sqrt(squared);
-        cost += squared;
+        const Measurement& m = data_.measurements[static_cast<size_t>(i)];
+        double* J = J_block_.data() + rows;
+        const Eigen::Index stride = J_block_.outerStride();
+        if (plain_) {
+          const Eigen::Vector3d p = detail::chainPositionAndJacobian(
+              kernel_, constants_, terms_.of(i), J, 1, stride, scratch_.data());
+          const Eigen::Vector3d b = m.p_world_tcp_mm - p;
+          b_block_.segment<3>(rows) = b;
+          const double squared = b.squaredNorm();
+          norms[i] = std::sqrt(squared);
+          weighted[i] = squared;
+          cost += squared;
+          rows += 3;
+          continue;
+        }
+        const int r = m.rows();
+        detail::Frame frame;
+        if (m.has_orientation) {
+          frame = detail::chainFrameAndJacobian<true>(kernel_, constants_, terms_.of(i),
+                                                      m.target, J, 1, stride, scratch_.data());
+          const Eigen::Vector3d w = orientationError(m.R_world_tcp, frame.R);
+          b_block_.segment<3>(rows + 3) = w;
+          // The residual is log(R_M R^T): its exact derivative, column by column.
+          const Eigen::Matrix3d D = orientationErrorJacobian(w);
+          for (Eigen::Index c = 0; c < p_; ++c) {
+            const Eigen::Vector3d column = J_block_.block<3, 1>(rows + 3, c);
+            J_block_.block<3, 1>(rows + 3, c) = D * column;
+          }
+        } else {
+          frame = detail::chainFrameAndJacobian<false>(kernel_, constants_, terms_.of(i),
+                                                       m.target, J, 1, stride, scratch_.data());
+        }
+        const Eigen::Vector3d b = m.p_world_tcp_mm - frame.o;
+        b_block_.segment<3>(rows) = b;
+        norms[i] = b.norm();
+        // Whitening: each row divided by its standard deviation.
+        double squared = 0.0;
+        for (int c = 0; c < r; ++c) {
+          const double inverse_sigma =
+              1.0 / (c < 3 ? m.sigma_position_mm[c] : m.sigma_orientation_rad[c - 3]);
+          b_block_[rows + c] *= inverse_sigma;
+          J_block_.row(rows + c) *= inverse_sigma;
+          squared += b_block_[rows + c] * b_block_[rows + c];
+        }
+        weighted[i] = squared;
+        cost += robustCost(loss_, squared);
+        const double weight = robustWeight(loss_, squared);
+        if (weight != 1.0) {
+          const double root = std::sqrt(weight);
+          b_block_.segment(rows, r) *= root;
+          J_block_.middleRows(rows, r) *= root;
+        }
+        rows += r;
       }
-      // A rank-3*count update: the blocked product keeps the few hundred flops per pose in
+      // A rank-`rows` update: the blocked product keeps the few hundred flops per pose in
       // registers instead of reloading J^T J for every pose.
       JtJ.selfadjointView<Eigen::Lower>().rankUpdate(J_block_.topRows(rows).transpose());
       Jtb.noalias() += J_block_.topRows(rows).transpose() * b_block_.head(rows);
@@ -65,9 +121,12 @@ class NormalEquations {
  private:
   static constexpr int kBlockPoses = 32;
   const MeasurementSet& data_;
+  RobustLossSpec loss_;
   detail::ChainKernel kernel_;
   detail::PoseTerms terms_;
   detail::ChainConstants constants_;
+  bool plain_;
+  int max_rows_;
   Eigen::Index p_;
   int block_poses_;
   Eigen::MatrixXd J_block_;
@@ -75,8 +134,75 @@ class NormalEquations {
   std::vector<double> scratch_;
 };
 
+// Condition number of the column-scaled Jacobian, from the pivots of the Cholesky
+// factorisation of its normal matrix, and, when it exceeds `max_condition`, the parameters of
+// the direction the data do not determine. Runs once, before the iterations.
+std::string describeRankDeficiency(const Eigen::MatrixXd& JtJ_lower,
+                                   const std::vector<int>& parameters,
+                                   const std::vector<std::string>& names, double max_condition,
+                                   double* condition) {
+  const Eigen::Index p = JtJ_lower.rows();
+  Eigen::MatrixXd normal = JtJ_lower.selfadjointView<Eigen::Lower>();
+  Eigen::VectorXd inverse_norm(p);
+  for (Eigen::Index j = 0; j < p; ++j) {
+    inverse_norm[j] = normal(j, j) > 0.0 ? 1.0 / std::sqrt(normal(j, j)) : 0.0;
+  }
+  std::string zero;
+  for (Eigen::Index j = 0; j < p; ++j) {
+    if (inverse_norm[j] == 0.0) zero += (zero.empty() ? "" : ", ") + names[parameters[j]];
+  }
+  if (!zero.empty()) {
+    *condition = std::numeric_limits<double>::infinity();
+    return "the data do not depend on " + zero +
+           " at all (a zero Jacobian column); fix it, or let the identifiability analysis "
+           "choose the parameters";
+  }
+  normal = inverse_norm.asDiagonal() * normal * inverse_norm.asDiagonal();
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+  const Eigen::VectorXd pivots = ldlt.vectorD();
+  const double largest = pivots.cwiseAbs().maxCoeff();
+  const double smallest = pivots.minCoeff();
+  *condition = smallest > 0.0 ? std::sqrt(largest / smallest)
+                              : std::numeric_limits<double>::infinity();
+  if (*condition <= max_condition) return "";
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
+  const Eigen::VectorXd direction = eigen.eigenvectors().col(0);
+  const double biggest = direction.cwiseAbs().maxCoeff();
+  std::vector<std::pair<double, int>> involved;
+  for (Eigen::Index j = 0; j < p; ++j) {
+    if (std::abs(direction[j]) >= 0.2 * biggest) {
+      involved.emplace_back(-std::abs(direction[j]), static_cast<int>(j));
+    }
+  }
+  std::sort(involved.begin(), involved.end());
+  std::string list;
+  for (const auto& [weight, j] : involved) {
+    list += (list.empty() ? "" : ", ") + names[parameters[static_cast<size_t>(j)]];
+  }
+  std::ostringstream message;
+  message.precision(3);
+  message << "the problem is " << (std::isfinite(*condition) ? "ill-conditioned" : "rank-deficient")
+          << " (condition number of the scaled Jacobian " << *condition << ", above "
+          << max_condition << "): the data do not separate " << list
+          << "; fix some of them, add poses that move them apart, or let the identifiability "
+             "analysis choose the parameters";
+  return message.str();
+}
+
+// A cost below this per residual row (an RMS of 1e-9 sigma: a nanometre for sigma = 1 mm) is
+// rounding: the model fits the data exactly.
+constexpr double kRoundingCostPerRow = 1e-18;
+
 // Why the loop stopped; the message is written after the loop, where allocating is fine.
-enum class Stop { kIterationLimit, kGradient, kPredicted, kDecrease, kStep, kNoProgress };
+enum class Stop {
+  kIterationLimit,
+  kGradient,
+  kPredicted,
+  kDecrease,
+  kStep,
+  kNoProgress,
+  kRounding
+};
 
 }  // namespace
 
@@ -90,6 +216,7 @@ void SolverOptions::validate() const {
     throw InputError("solver: tolerances must not be negative");
   }
   if (!(max_mu > mu0)) throw InputError("solver: max_mu must exceed mu0");
+  if (!(max_condition > 1.0)) throw InputError("solver: max_condition must exceed 1");
 }
 
 std::string statusName(SolverStatus status) {
@@ -102,6 +229,8 @@ std::string statusName(SolverStatus status) {
       return "no progress";
     case SolverStatus::kInvalidProblem:
       return "invalid problem";
+    case SolverStatus::kIllConditioned:
+      return "ill-conditioned";
   }
   return "?";
 }
@@ -145,22 +274,32 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
   // Every buffer of the iterations is allocated here: the loop below allocates nothing.
   const int poses = data.size();
   const Eigen::Index p = static_cast<Eigen::Index>(parameters.size());
-  NormalEquations equations(model, data, parameters);
+  NormalEquations equations(model, data, parameters, options.loss);
   Eigen::MatrixXd JtJ(p, p), trial_JtJ(p, p), normal = Eigen::MatrixXd::Zero(p, p);
   Eigen::VectorXd Jtb(p), trial_Jtb(p), gradient(p), dx(p), normal_dx(p), x_scaled(p);
   Eigen::VectorXd trial_error(n);
   Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> solver(p);
   std::vector<double> norms(static_cast<size_t>(poses)), trial_norms(norms.size()),
-      scratch(norms.size());
+      scratch(norms.size()), weighted(norms.size()), trial_weighted(norms.size());
   result.history.reserve(static_cast<size_t>(std::min(options.max_iterations, 4096)) + 1);
 
   equations.setError(result.error);
-  double cost = equations.normalEquations(JtJ, Jtb, norms.data());
+  double cost = equations.normalEquations(JtJ, Jtb, norms.data(), weighted.data());
   if (!std::isfinite(cost) || !JtJ.allFinite() || !Jtb.allFinite()) {
     result.status = SolverStatus::kInvalidProblem;
     result.message = "the model gives non-finite positions at the starting point";
     return result;
   }
+  const std::string deficiency = describeRankDeficiency(
+      JtJ, parameters, parameterNames(model), options.max_condition, &result.condition);
+  if (!deficiency.empty()) {
+    result.status = SolverStatus::kIllConditioned;
+    result.message = deficiency;
+    result.initial = detail::statisticsOfNorms(norms.data(), poses, scratch.data());
+    result.final = result.initial;
+    return result;
+  }
+  const double initial_cost = cost;
   // Column scales are fixed at the start so that every iteration solves the same problem. The
   // column norms are the square roots of the diagonal of J^T J.
   const Eigen::VectorXd scales =
@@ -172,7 +311,10 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
   double mu = options.mu0;
   Stop stop = Stop::kIterationLimit;
   bool refresh = true;
-  for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
+  // Data the starting point fits to rounding level leave nothing to do.
+  const bool fits_already = cost <= kRoundingCostPerRow * std::max(1, residualRows(data));
+  if (fits_already) stop = Stop::kRounding;
+  for (int iteration = 1; !fits_already && iteration <= options.max_iterations; ++iteration) {
     if (refresh) {
       // J_s = J S: J_s^T J_s = S J^T J S and J_s^T b = S J^T b.
       for (Eigen::Index j = 0; j < p; ++j) {
@@ -203,7 +345,8 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
     double trial_cost = std::numeric_limits<double>::infinity();
     if (step_finite) {
       equations.setError(trial_error);
-      trial_cost = equations.normalEquations(trial_JtJ, trial_Jtb, trial_norms.data());
+      trial_cost = equations.normalEquations(trial_JtJ, trial_Jtb, trial_norms.data(),
+                                             trial_weighted.data());
     }
     result.iterations = iteration;
     if (!std::isfinite(trial_cost) || !step_finite) {
@@ -216,6 +359,7 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
       std::swap(JtJ, trial_JtJ);
       std::swap(Jtb, trial_Jtb);
       std::swap(norms, trial_norms);
+      std::swap(weighted, trial_weighted);
       cost = trial_cost;
       const double used_mu = mu;
       mu /= options.lambda;
@@ -241,6 +385,15 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
     }
   }
   result.final = result.history.back().errors;
+  result.final_cost = cost;
+  result.weighted_squared_residuals = weighted;
+  // On data the model fits exactly, the residual can reach rounding level, where no step
+  // lowers it further: that is convergence, not a failure.
+  if (stop == Stop::kNoProgress &&
+      (cost <= 1e-24 * initial_cost ||
+       cost <= kRoundingCostPerRow * std::max(1, residualRows(data)))) {
+    stop = Stop::kRounding;
+  }
   switch (stop) {
     case Stop::kIterationLimit:
       result.status = SolverStatus::kIterationLimit;
@@ -262,6 +415,12 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
       result.status = SolverStatus::kConverged;
       result.message = "step below tolerance";
       break;
+    case Stop::kRounding:
+      result.status = SolverStatus::kConverged;
+      result.message = result.iterations == 0
+                           ? "the starting point fits the data to rounding level"
+                           : "the residual is at rounding level; no step lowers it further";
+      break;
     case Stop::kNoProgress:
       result.status = SolverStatus::kNoProgress;
       result.message =
@@ -270,7 +429,8 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
   }
   if (result.status == SolverStatus::kConverged && result.iterations <= 1) {
     result.message += " (stopped after " + std::to_string(result.iterations) +
-                      " iteration: the starting point already fits)";
+                      (result.iterations == 1 ? " iteration" : " iterations") +
+                      ": the starting point already fits)";
   }
   return result;
 }

@@ -158,4 +158,44 @@ MeasurementSet simulateMeasurements(const KinematicModel& model,
   return data;
 }
 
+MeasurementSet simulateInstrument(const KinematicModel& model, const Eigen::VectorXd& true_error,
+                                  const std::vector<Eigen::VectorXd>& configurations,
+                                  const SimulatedInstrument& instrument, Random& rng,
+                                  std::vector<int>* outliers) {
+  MeasurementSet data;
+  data.source = "simulated " + model.name + ", noise " + instrument.position_noise.describe() +
+                (instrument.measure_orientation ? ", with orientation" : "");
+  for (const Eigen::VectorXd& q : configurations) {
+    for (int target : instrument.targets) {
+      Measurement m;
+      m.q = q;
+      m.target = target;
+      const Eigen::Isometry3d T = forwardKinematics(model, q, true_error, target);
+      m.p_world_tcp_mm = T.translation();
+      for (int c = 0; c < 3; ++c) m.p_world_tcp_mm[c] += instrument.position_noise.draw(rng);
+      m.sigma_position_mm = instrument.sigma_position_mm;
+      if (instrument.measure_orientation) {
+        m.has_orientation = true;
+        Eigen::Vector3d w;
+        for (int c = 0; c < 3; ++c) w[c] = instrument.orientation_noise_rad * rng.gaussian();
+        const double angle = w.norm();
+        const Eigen::Matrix3d noise =
+            angle > 0.0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                        : Eigen::Matrix3d::Identity();
+        m.R_world_tcp = noise * T.linear();
+        m.sigma_orientation_rad = instrument.sigma_orientation_rad;
+      }
+      if (instrument.outlier_fraction > 0.0 && rng.uniform() < instrument.outlier_fraction) {
+        Eigen::Vector3d direction(rng.gaussian(), rng.gaussian(), rng.gaussian());
+        direction.normalize();
+        m.p_world_tcp_mm +=
+            rng.uniform(instrument.outlier_min_mm, instrument.outlier_max_mm) * direction;
+        if (outliers != nullptr) outliers->push_back(data.size());
+      }
+      data.measurements.push_back(std::move(m));
+    }
+  }
+  return data;
+}
+
 }  // namespace kincal

@@ -11,6 +11,7 @@
 #include "kincal/input_error.hpp"
 #include "kincal/io/json_report.hpp"
 #include "kincal/jacobian.hpp"
+#include "kincal/planning_comparison.hpp"
 
 namespace kincal {
 namespace {
@@ -264,6 +265,28 @@ double noiseMean(const NoiseModel& noise) {
   return noise.kind == NoiseModel::Kind::kUniform ? 0.5 * (noise.a + noise.b) : 0.0;
 }
 
+NoiseModel centeredNoise(const NoiseModel& noise) {
+  if (noise.kind != NoiseModel::Kind::kUniform) return noise;
+  const double mean = noiseMean(noise);
+  return NoiseModel::uniform(noise.a - mean, noise.b - mean);
+}
+
+PlanningComparisonOptions planningComparisonOptions(const StudyOptions& o) {
+  PlanningComparisonOptions c;
+  c.pose_counts = o.planning.pose_counts;
+  c.trials = o.planning.trials;
+  c.seed = o.seed;
+  c.plan.criterion = o.planning.criterion;
+  c.plan.candidates = o.planning.candidates;
+  c.plan.random_restarts = o.planning.random_restarts;
+  c.plan.identifiability = o.identifiability;
+  c.errors = o.errors;
+  c.noise = centeredNoise(o.noise);
+  c.validation_poses = o.validation_poses;
+  c.solver = o.solver;
+  return c;
+}
+
 void StudyOptions::validate() const {
   if (poses < 1)
     throw InputError("study: poses must be at least 1 (got " + std::to_string(poses) + ")");
@@ -298,10 +321,23 @@ void StudyOptions::validate() const {
   }
   identifiability.validate();
   solver.validate();
+  if (planning.run) {
+    for (size_t i = 1; i < planning.pose_counts.size(); ++i) {
+      if (!(planning.pose_counts[i] > planning.pose_counts[i - 1])) {
+        throw InputError("study: the pose counts of the planning comparison must be strictly "
+                         "increasing");
+      }
+    }
+    if (planning.random_restarts < 0) {
+      throw InputError("study: the planner's random restarts must not be negative");
+    }
+    planningComparisonOptions(*this).validate();
+  }
 }
 
 StudyResult runStudy(const KinematicModel& model, const StudyOptions& options,
-                     const std::function<void(int done, int total)>& progress) {
+                     const std::function<void(int done, int total)>& progress,
+                     const std::function<void(int done, int total)>& planning_progress) {
   options.validate();
   validateModel(model);
   StudyResult r;
@@ -349,6 +385,13 @@ StudyResult runStudy(const KinematicModel& model, const StudyOptions& options,
     }
     r.sweep.push_back(summarize(points, r.trials));
   }
+
+  // Planned against random poses: Fig. 6.
+  if (options.planning.run) {
+    if (planning_progress) planning_progress(0, options.planning.trials);
+    r.planning = comparePlannedWithRandom(model, planningComparisonOptions(options),
+                                          planning_progress);
+  }
   return r;
 }
 
@@ -374,7 +417,15 @@ nlohmann::json toJson(const StudyResult& r, const KinematicModel& model) {
                         {{"mu0", o.solver.mu0},
                          {"lambda", o.solver.lambda},
                          {"max_iterations", o.solver.max_iterations},
-                         {"scaling", columnScalingName(o.solver.scaling)}}}};
+                         {"scaling", columnScalingName(o.solver.scaling)}}},
+                       {"planning",
+                        {{"run", o.planning.run},
+                         {"pose_counts", o.planning.pose_counts},
+                         {"trials", o.planning.trials},
+                         {"candidates", o.planning.candidates},
+                         {"criterion", planCriterionName(o.planning.criterion)},
+                         {"random_restarts", o.planning.random_restarts},
+                         {"noise", centeredNoise(o.noise).describe()}}}};
   report["error_kinds"] = {
       {"vs_measured",
        "|measured - modelled| on the poses used for the fit (includes the measurement noise); "
@@ -502,6 +553,24 @@ nlohmann::json toJson(const StudyResult& r, const KinematicModel& model) {
        "std is the population standard deviation over trials"},
       {"rows", rows},
       {"trials", trials}};
+
+  // Planned against random poses (Fig. 6).
+  if (r.planning) {
+    nlohmann::json planning = toJson(*r.planning);
+    planning["note"] =
+        "comparePlannedWithRandom: for each trial a true robot, a candidate pool and validation "
+        "poses; for each N, N planned poses and N poses drawn at random from the pool are "
+        "measured with the noise below, calibrated with the same identifiable parameters and "
+        "checked against the noise-free true robot; means over trials, spread = standard "
+        "deviation over trials of the mean error";
+    planning["noise_note"] =
+        "the study's noise less its mean: a constant offset is absorbed by the base translation "
+        "whatever the poses";
+    planning["reference_random_poses"] = kStudyReferenceRandomPoses;
+    report["planning"] = planning;
+  } else {
+    report["planning"] = nullptr;
+  }
   return report;
 }
 
@@ -579,6 +648,46 @@ std::string summaryText(const StudyResult& r, const KinematicModel& model) {
                      : "")
           << row.unusable << "/" << row.trials << "\n";
       for (const std::string& f : row.failures) out << "      unusable " << f << "\n";
+    }
+  }
+  if (r.planning) {
+    const PlanningComparisonResult& p = *r.planning;
+    auto cell = [](const std::string& text, int width) {
+      std::ostringstream c;
+      c << std::left << std::setw(width) << text;
+      return c.str();
+    };
+    out << "\nPlanned against random poses (Fig. 6; " << p.trials << " trials, criterion "
+        << p.criterion << ", " << o.planning.candidates << " candidates, " << p.parameters.size()
+        << " parameters; noise " << p.noise << ", the study's without its mean; "
+        << o.validation_poses << " validation poses):\n";
+    out << "  mean error against the true robot +- spread over trials, mm (uncalibrated "
+        << fixed(p.uncalibrated_mean_mm, 3) << " mm)\n";
+    out << "  " << cell("poses", 8) << cell("random", 18) << cell("planned", 18)
+        << cell("planned/random", 16) << "unusable random/planned\n";
+    for (const PlanningComparisonRow& row : p.rows) {
+      out << "  " << cell(std::to_string(row.poses), 8)
+          << cell(fixed(row.random_mean_mm, 3) + " +- " + fixed(row.random_spread_mm, 3), 18)
+          << cell(fixed(row.planned_mean_mm, 3) + " +- " + fixed(row.planned_spread_mm, 3), 18)
+          << cell(fixed(row.planned_mean_mm / row.random_mean_mm, 2), 16) << row.random_unusable
+          << "/" << row.planned_unusable << "\n";
+    }
+    const auto reference = std::find_if(
+        p.rows.begin(), p.rows.end(),
+        [](const PlanningComparisonRow& row) { return row.poses == kStudyReferenceRandomPoses; });
+    const int matching = p.plannedPosesMatching(kStudyReferenceRandomPoses);
+    if (reference == p.rows.end()) {
+      out << "  (" << kStudyReferenceRandomPoses << " random poses not compared)\n";
+    } else if (matching < 0) {
+      out << "  planned poses needed to match " << kStudyReferenceRandomPoses
+          << " random poses: more than " << p.rows.back().poses << " (none of those compared)\n";
+    } else {
+      const auto match = std::find_if(
+          p.rows.begin(), p.rows.end(),
+          [matching](const PlanningComparisonRow& row) { return row.poses == matching; });
+      out << "  planned poses needed to match " << kStudyReferenceRandomPoses
+          << " random poses: " << matching << " (" << fixed(match->planned_mean_mm, 3)
+          << " mm against " << fixed(reference->random_mean_mm, 3) << " mm)\n";
     }
   }
   return out.str();
@@ -798,6 +907,57 @@ std::vector<StudyFigure> studyFigures(const StudyResult& r) {
       f.y.min = std::pow(10.0, std::floor(std::log10(smallest)));
     }
     figures.push_back({"fig5_iterations", f});
+  }
+
+  if (r.planning && !r.planning->rows.empty()) {  // Fig. 6
+    const PlanningComparisonResult& p = *r.planning;
+    Figure f = planningComparisonFigure(p);
+    f.title = "Fig. 6: position error after calibration against the number of poses, random and "
+              "planned";
+    f.subtitle = model + ", " + std::to_string(p.trials) + " trials, " +
+                 std::to_string(r.options.planning.candidates) + " candidates, criterion " +
+                 p.criterion + ", noise " + shortNoise(centeredNoise(r.options.noise)) +
+                 "; error bars: std over trials; true robot: " +
+                 std::to_string(r.options.validation_poses) + " validation poses";
+    f.x.label = "number of measured poses";
+    f.y.label = "mean position error against the true robot (mm)";
+    const double lo = p.rows.front().poses, hi = p.rows.back().poses;
+    const double margin = std::max(1.0, 0.04 * (hi - lo));
+    f.x.min = lo - margin;
+    f.x.max = hi + margin;
+    f.x.tick_step = hi - lo <= 25 ? 2.0 : hi - lo <= 60 ? 5.0 : 10.0;
+    f.legend = "top right";
+    const int matching = p.plannedPosesMatching(kStudyReferenceRandomPoses);
+    for (const PlanningComparisonRow& row : p.rows) {
+      if (row.poses != matching) continue;
+      FigureSeries mark;
+      mark.name = "fewest planned poses as accurate as " +
+                  std::to_string(kStudyReferenceRandomPoses) + " random: " +
+                  std::to_string(matching);
+      mark.style = SeriesStyle::kPoints;
+      mark.color = green;
+      mark.point_type = 6;
+      mark.line_width = 2.0;
+      mark.x = {static_cast<double>(row.poses)};
+      mark.y = {row.planned_mean_mm};
+      mark.labels = {std::to_string(matching) + " planned"};
+      f.series.push_back(mark);
+    }
+    // Room above the curves for the legend: 0.5 decades over the largest value.
+    double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
+    for (const FigureSeries& series : f.series) {
+      for (size_t i = 0; i < series.y.size(); ++i) {
+        const double e = series.y_error.empty() ? 0.0 : series.y_error[i];
+        if (!std::isfinite(series.y[i]) || !(series.y[i] > 0.0)) continue;
+        largest = std::max(largest, series.y[i] + (std::isfinite(e) ? e : 0.0));
+        smallest = std::min(smallest, series.y[i] - (std::isfinite(e) && e < series.y[i] ? e : 0.0));
+      }
+    }
+    if (largest > 0.0 && std::isfinite(smallest) && smallest > 0.0) {
+      f.y.max = std::pow(10.0, std::log10(largest) + 0.5);
+      f.y.min = std::pow(10.0, std::floor(std::log10(smallest)));
+    }
+    figures.push_back({"fig6_planned_vs_random", f});
   }
   return figures;
 }

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <initializer_list>
+#include <iomanip>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -404,6 +406,632 @@ TEST(MeasurementCsv, PrismaticJointsUseLengthUnits) {
             "# kincal measurements\npose,s_mm,x_mm,y_mm,z_mm\n1,250,0,0,250\n");
   expectInputError([&] { parseMeasurementCsv("s_deg,x_mm,y_mm,z_mm\n", "g.csv", gantry); }, "g.csv",
                    1, "joint s is prismatic, so expected s_mm or s_m");
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Orientation, standard deviations, instruments, targets, renamed columns.
+
+/// Rotations about one axis, written out so that the expectations do not share code with the
+/// reader.
+Eigen::Matrix3d rotX(double a) {
+  Eigen::Matrix3d r;
+  r << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  return r;
+}
+Eigen::Matrix3d rotY(double a) {
+  Eigen::Matrix3d r;
+  r << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a);
+  return r;
+}
+Eigen::Matrix3d rotZ(double a) {
+  Eigen::Matrix3d r;
+  r << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  return r;
+}
+
+/// Rodrigues: the rotation by `angle` about the unit vector `axis`.
+Eigen::Matrix3d rodrigues(const Eigen::Vector3d& axis, double angle) {
+  Eigen::Matrix3d k;
+  k << 0, -axis.z(), axis.y(), axis.z(), 0, -axis.x(), -axis.y(), axis.x(), 0;
+  return Eigen::Matrix3d::Identity() + std::sin(angle) * k + (1 - std::cos(angle)) * k * k;
+}
+
+/// Numbers as a CSV row fragment, 17 significant digits (reads back to the same doubles).
+std::string join(std::initializer_list<double> values) {
+  std::ostringstream out;
+  out << std::setprecision(17);
+  bool first = true;
+  for (const double v : values) {
+    out << (first ? "" : ",") << v;
+    first = false;
+  }
+  return out.str();
+}
+
+void expectRotation(const Eigen::Matrix3d& actual, const Eigen::Matrix3d& expected,
+                    double tolerance = 1e-12) {
+  EXPECT_LE((actual - expected).cwiseAbs().maxCoeff(), tolerance) << actual << "\n\n" << expected;
+}
+
+const char* const kJoints = "pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x_mm,y_mm,z_mm";
+const char* const kPose = "1,10,20,-30,40,50,60,515,0,712";
+const char* const kPose2 = "2,11,20,-30,40,50,60,515,1,712";
+
+/// A file with the joint and position columns of kHeader followed by `extra` columns.
+std::string withColumns(const std::string& extra, const std::vector<std::string>& values) {
+  std::string text = std::string(kJoints) + "," + extra + "\n";
+  const char* const poses[] = {kPose, kPose2};
+  for (size_t i = 0; i < values.size(); ++i) text += std::string(poses[i % 2]) + "," + values[i] + "\n";
+  return text;
+}
+
+TEST(MeasurementCsvOrientation, RollPitchYawInDegreesRadiansOrByOption) {
+  const double roll = 12.5 * kDeg;
+  const double pitch = -33 * kDeg;
+  const double yaw = 171 * kDeg;
+  const Eigen::Matrix3d expected = rotZ(yaw) * rotY(pitch) * rotX(roll);
+  const MeasurementSet deg =
+      parse(withColumns("roll_deg,pitch_deg,yaw_deg", {"12.5,-33,171", "0,0,0"}));
+  ASSERT_EQ(deg.size(), 2);
+  EXPECT_TRUE(deg.measurements[0].has_orientation);
+  EXPECT_EQ(deg.measurements[0].rows(), 6);
+  expectRotation(deg.measurements[0].R_world_tcp, expected);
+  expectRotation(deg.measurements[1].R_world_tcp, Eigen::Matrix3d::Identity());
+
+  const MeasurementSet rad = parse(withColumns(
+      "yaw_rad,roll_rad,pitch_rad", {join({yaw, roll, pitch})}));
+  expectRotation(rad.measurements[0].R_world_tcp, expected);
+
+  CsvOptions options;
+  options.angle = AngleUnit::kDegree;
+  const MeasurementSet by_option = parseMeasurementCsv(
+      "j1,j2,j3,j4,j5,j6,x_mm,y_mm,z_mm,roll,pitch,yaw\n10,20,-30,40,50,60,1,2,3,12.5,-33,171\n",
+      "cell.csv", irb140(), options);
+  expectRotation(by_option.measurements[0].R_world_tcp, expected);
+  // A position-only file has no orientation.
+  EXPECT_FALSE(parse(std::string(kHeader) + kPose + "\n").measurements[0].has_orientation);
+}
+
+TEST(MeasurementCsvOrientation, QuaternionsAreNormalised) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(1, -2, 0.5).normalized();
+  const double angle = 2.1;
+  const Eigen::Vector4d q(std::cos(angle / 2), std::sin(angle / 2) * axis.x(),
+                          std::sin(angle / 2) * axis.y(), std::sin(angle / 2) * axis.z());
+  const std::string exact = join({q[0], q[1], q[2], q[3]});
+  const Eigen::Vector4d scaled = q * 1.009;  // within the 1 % tolerance
+  const std::string off = join({scaled[0], scaled[1], scaled[2], scaled[3]});
+  const MeasurementSet data = parse(withColumns("qx,qw,qy,qz", {
+      join({q[1], q[0], q[2], q[3]}), "0,1,0,0"}));
+  expectRotation(data.measurements[0].R_world_tcp, rodrigues(axis, angle));
+  expectRotation(data.measurements[1].R_world_tcp, Eigen::Matrix3d::Identity());
+  const MeasurementSet normalised = parse(withColumns("qw,qx,qy,qz", {exact, off}));
+  expectRotation(normalised.measurements[1].R_world_tcp, rodrigues(axis, angle));
+  // -q is the same rotation.
+  const MeasurementSet negated = parse(withColumns(
+      "qw,qx,qy,qz", {join({-q[0], -q[1], -q[2], -q[3]})}));
+  expectRotation(negated.measurements[0].R_world_tcp, rodrigues(axis, angle));
+}
+
+TEST(MeasurementCsvOrientation, RotationVectorsNeedTheStatedConvention) {
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 0.4, -1).normalized();
+  const double angle = 100 * kDeg;
+  const Eigen::Vector3d r_deg = axis * 100;
+  const std::string values = join({r_deg.x(), r_deg.y(), r_deg.z()});
+  const MeasurementSet by_comment = parse("# tracker export\n# orientation: axis-angle\n" +
+                                          withColumns("rx_deg,ry_deg,rz_deg", {values, "0,0,0"}));
+  expectRotation(by_comment.measurements[0].R_world_tcp, rodrigues(axis, angle));
+  expectRotation(by_comment.measurements[1].R_world_tcp, Eigen::Matrix3d::Identity());
+  EXPECT_EQ(by_comment.measurements[0].source_line, 4);
+
+  CsvOptions options;
+  options.orientation = OrientationConvention::kAxisAngle;
+  const Eigen::Vector3d r_rad = axis * angle;
+  const MeasurementSet by_option = parseMeasurementCsv(
+      withColumns("rx_rad,ry_rad,rz_rad", {join({r_rad.x(), r_rad.y(), r_rad.z()})}),
+      "cell.csv", irb140(), options);
+  expectRotation(by_option.measurements[0].R_world_tcp, rodrigues(axis, angle));
+  // Comment and option may say the same.
+  const MeasurementSet both = parseMeasurementCsv(
+      "# Orientation: Axis-Angle\n" + withColumns("rx_deg,ry_deg,rz_deg", {values}), "cell.csv",
+      irb140(), options);
+  expectRotation(both.measurements[0].R_world_tcp, rodrigues(axis, angle));
+}
+
+TEST(MeasurementCsvOrientation, RxRyRzAreRollPitchYawWhenTheConventionIsRpy) {
+  const Eigen::Matrix3d expected = rotZ(-150 * kDeg) * rotY(80 * kDeg) * rotX(5 * kDeg);
+  const MeasurementSet by_comment =
+      parse("#orientation:rpy\n" + withColumns("rz_deg,ry_deg,rx_deg", {"-150,80,5"}));
+  expectRotation(by_comment.measurements[0].R_world_tcp, expected);
+  CsvOptions options;
+  options.orientation = OrientationConvention::kRollPitchYaw;
+  const MeasurementSet by_option = parseMeasurementCsv(
+      withColumns("rx_deg,ry_deg,rz_deg", {"5,80,-150"}), "cell.csv", irb140(), options);
+  expectRotation(by_option.measurements[0].R_world_tcp, expected);
+  // roll, pitch, yaw need no stated convention, but agree with a stated rpy.
+  const MeasurementSet named = parseMeasurementCsv(
+      withColumns("roll_deg,pitch_deg,yaw_deg", {"5,80,-150"}), "cell.csv", irb140(), options);
+  expectRotation(named.measurements[0].R_world_tcp, expected);
+}
+
+TEST(MeasurementCsvOrientation, RotationMatricesAreCheckedAndMadeOrthonormal) {
+  const Eigen::Matrix3d R = rodrigues(Eigen::Vector3d(2, 1, -1).normalized(), -2.7);
+  std::string exact;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) exact += (exact.empty() ? "" : ",") + join({R(i, j)});
+  }
+  const std::string columns = "r11,r12,r13,r21,r22,r23,r31,r32,r33";
+  const MeasurementSet data = parse(withColumns(columns, {exact, "1,0,0,0,1,0,0,0,1"}));
+  expectRotation(data.measurements[0].R_world_tcp, R);
+  expectRotation(data.measurements[1].R_world_tcp, Eigen::Matrix3d::Identity());
+  // Rounded to 4 decimals (deviation ~1e-4): accepted, and projected onto a rotation.
+  std::string rounded;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      std::ostringstream value;
+      value << std::fixed << std::setprecision(4) << R(i, j);
+      rounded += (rounded.empty() ? "" : ",") + value.str();
+    }
+  }
+  const Eigen::Matrix3d near = parse(withColumns(columns, {rounded})).measurements[0].R_world_tcp;
+  EXPECT_LE((near.transpose() * near - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-14);
+  expectRotation(near, R, 1e-4);
+}
+
+TEST(MeasurementCsvOrientation, BadOrientationsNameTheirLine) {
+  expectCsvError(withColumns("qw,qx,qy,qz", {"1,0,0,0", "1.02,0,0,0"}), 3,
+                 "the quaternion (qw, qx, qy, qz) = (1.02, 0, 0, 0) has norm 1.02; expected a "
+                 "unit quaternion (norm 1 within 0.01)");
+  expectCsvError(withColumns("qw,qx,qy,qz", {"0,0,0,0"}), 2,
+                 "the quaternion (qw, qx, qy, qz) is (0, 0, 0, 0); expected a unit quaternion");
+  const std::string columns = "r11,r12,r13,r21,r22,r23,r31,r32,r33";
+  expectCsvError(withColumns(columns, {"1,0,0,0,1,0,0,0,1", "1,0.002,0,0,1,0,0,0,1"}), 3,
+                 "the matrix r11..r33 is not a rotation: an element of R^T R - I is 0.002 in "
+                 "magnitude (at most 0.001 allowed)");
+  expectCsvError(withColumns(columns, {"1,0,0,0,1,0,0,0,-1"}), 2,
+                 "the matrix r11..r33 is a reflection (determinant -1), not a rotation");
+  expectCsvError(withColumns("roll_deg,pitch_deg,yaw_deg", {"1,2,3", "1,,3"}), 3,
+                 "column 'pitch_deg' is empty; expected a number (a file has an orientation on "
+                 "every row or on none)");
+  expectCsvError(withColumns("qw,qx,qy,qz", {"1,0,x,0"}), 2, "column 'qy': 'x' is not a number");
+}
+
+TEST(MeasurementCsvOrientation, BadOrientationHeadersSayWhatIsExpected) {
+  expectCsvError(withColumns("rx_deg,ry_deg,rz_deg", {"0,0,0"}), 1,
+                 "column 'rx_deg': rx, ry, rz may be roll, pitch, yaw or a rotation vector (angle "
+                 "times axis), and the file does not say which; state it with a line "
+                 "'# orientation: rpy' or '# orientation: axis-angle' before the header, or with "
+                 "the orientation option (rpy or axis-angle)");
+  expectCsvError(withColumns("roll_deg,pitch_deg", {"0,0"}), 1,
+                 "missing column 'yaw' (yaw_deg or yaw_rad) of the rpy orientation (roll, pitch, "
+                 "yaw); a file gives every component of the orientation or none");
+  expectCsvError("# orientation: rpy\n" + withColumns("rx_deg,rz_deg", {"0,0"}), 2,
+                 "missing column 'ry' (ry_deg or ry_rad) of the rpy orientation (rx, ry, rz)");
+  expectCsvError(withColumns("qw,qx", {"1,0"}), 1,
+                 "missing columns 'qy', 'qz' of the quaternion orientation (qw, qx, qy, qz)");
+  expectCsvError(withColumns("r11,r12,r13,r21,r22,r23,r31,r32", {"1,0,0,0,1,0,0,0"}), 1,
+                 "missing column 'r33' of the matrix orientation");
+  expectCsvError(withColumns("roll_deg,pitch_deg,yaw_deg,qw", {"0,0,0,1"}), 1,
+                 "columns 'roll_deg' and 'qw' belong to two orientation conventions (rpy and "
+                 "quaternion); a file states its orientation in one");
+  expectCsvError("# orientation: rpy\n" + withColumns("roll_deg,pitch_deg,yaw_deg,rx_deg", {"0,0,0,0"}),
+                 2, "column 'rx_deg' duplicates column 'roll_deg' (both are roll)");
+  expectCsvError("# orientation: quaternion\n" + withColumns("rx_deg,ry_deg,rz_deg", {"0,0,0"}), 2,
+                 "column 'rx_deg': the orientation convention is quaternion (stated on line 1), "
+                 "which has no column rx; expected 'qw', 'qx', 'qy', 'qz'");
+  CsvOptions quaternion;
+  quaternion.orientation = OrientationConvention::kQuaternion;
+  expectInputError(
+      [&] {
+        parseMeasurementCsv(withColumns("roll_deg,pitch_deg,yaw_deg", {"0,0,0"}), "cell.csv",
+                            irb140(), quaternion);
+      },
+      "cell.csv", 1,
+      "column 'roll_deg' belongs to the rpy convention, but the orientation convention is "
+      "quaternion (given as an option); expected 'qw', 'qx', 'qy', 'qz'");
+  expectInputError(
+      [&] {
+        parseMeasurementCsv("# orientation: rpy\n" + withColumns("roll_deg,pitch_deg,yaw_deg", {"0,0,0"}),
+                            "cell.csv", irb140(), quaternion);
+      },
+      "cell.csv", 1,
+      "'# orientation: rpy' contradicts the orientation convention given as an option "
+      "(quaternion)");
+  expectCsvError("# orientation: rpy\n# orientation: matrix\n" + withColumns("qw,qx,qy,qz", {"1,0,0,0"}), 2,
+                 "'# orientation: matrix' contradicts line 1, which says rpy");
+  expectCsvError("# orientation: euler\n" + withColumns("qw,qx,qy,qz", {"1,0,0,0"}), 1,
+                 "'# orientation: euler': 'euler' is not an orientation convention; expected "
+                 "'# orientation: rpy', 'quaternion', 'axis-angle' or 'matrix'");
+  expectCsvError(withColumns("qw,qx,qy,qz", {"1,0,0,0"}) + "# orientation: quaternion\n", 4,
+                 "'# orientation: quaternion' must come before the header (line 1)");
+  expectCsvError(withColumns("qw_deg,qx,qy,qz", {"1,0,0,0"}), 1,
+                 "column 'qw_deg': 'deg' is not a unit for it; qw is a number without unit, so "
+                 "expected qw");
+  expectCsvError(withColumns("roll_mm,pitch_deg,yaw_deg", {"0,0,0"}), 1,
+                 "column 'roll_mm': 'mm' is not a unit for it; roll is an angle, so expected "
+                 "roll_deg or roll_rad");
+  expectCsvError(withColumns("roll,pitch_deg,yaw_deg", {"0,0,0"}), 1,
+                 "column 'roll' states no unit; name it roll_deg or roll_rad, or give the angle "
+                 "unit of columns without a suffix as an option (--angle-unit deg|rad)");
+  expectCsvError(withColumns("quat_w", {"1"}), 1,
+                 "unknown column 'quat_w'; expected pose, the joints j1, j2, j3, j4, j5, j6 (or "
+                 "q1..q6) and x, y, z, each with a unit suffix");
+}
+
+TEST(MeasurementCsvOrientation, AStatedConventionWithoutOrientationColumnsIsAWarning) {
+  std::vector<InputWarning> warnings;
+  const MeasurementSet data =
+      parse("# orientation: rpy\n" + std::string(kHeader) + kPose + "\n", {}, &warnings);
+  EXPECT_FALSE(data.measurements[0].has_orientation);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].format(),
+            "cell.csv:1: warning: the orientation convention is rpy (stated on line 1), but the "
+            "file has no orientation columns; the measurements are read as positions only");
+  // A comment that merely starts like the line is a comment.
+  warnings.clear();
+  parse("# orientation: unknown, see notes\n" + std::string(kHeader) + kPose + "\n# orientation "
+        "of the nest: upright\n",
+        {}, &warnings);
+}
+
+TEST(MeasurementCsvOrientation, ConventionNamesParse) {
+  EXPECT_EQ(parseOrientationConvention("rpy"), OrientationConvention::kRollPitchYaw);
+  EXPECT_EQ(parseOrientationConvention(" Quaternion "), OrientationConvention::kQuaternion);
+  EXPECT_EQ(parseOrientationConvention("axis-angle"), OrientationConvention::kAxisAngle);
+  EXPECT_EQ(parseOrientationConvention("matrix"), OrientationConvention::kMatrix);
+  EXPECT_FALSE(parseOrientationConvention("euler").has_value());
+  for (const OrientationConvention c :
+       {OrientationConvention::kRollPitchYaw, OrientationConvention::kQuaternion,
+        OrientationConvention::kAxisAngle, OrientationConvention::kMatrix}) {
+    EXPECT_EQ(parseOrientationConvention(conventionName(c)), c);
+  }
+}
+
+TEST(MeasurementCsvSigma, ColumnsPerComponentOrForAllThree) {
+  const MeasurementSet data = parse(withColumns(
+      "roll_deg,pitch_deg,yaw_deg,sigma_x_mm,sigma_y_m,sigma_z_mm,sigma_orientation_deg",
+      {"0,0,0,0.01,0.00002,0.03,0.05", "0,0,0,1,2,3,1"}));
+  const Measurement& m = data.measurements[0];
+  EXPECT_EQ(m.sigma_position_mm, Eigen::Vector3d(0.01, 0.00002 * 1000.0, 0.03));
+  EXPECT_EQ(m.sigma_orientation_rad, Eigen::Vector3d::Constant(0.05 * kDeg));
+  EXPECT_EQ(data.measurements[1].sigma_position_mm, Eigen::Vector3d(1, 2, 3));
+
+  const MeasurementSet rotations = parse(withColumns(
+      "qw,qx,qy,qz,sigma_position_mm,sigma_rz_rad,sigma_rx_rad,sigma_ry_rad", {"1,0,0,0,0.1,3e-4,1e-4,2e-4"}));
+  EXPECT_EQ(rotations.measurements[0].sigma_position_mm, Eigen::Vector3d::Constant(0.1));
+  EXPECT_EQ(rotations.measurements[0].sigma_orientation_rad, Eigen::Vector3d(1e-4, 2e-4, 3e-4));
+
+  const MeasurementSet plain = parse(std::string(kHeader) + kPose + "\n");
+  EXPECT_EQ(plain.measurements[0].sigma_position_mm,
+            Eigen::Vector3d::Constant(kDefaultSigmaPosition_mm));
+  EXPECT_EQ(plain.measurements[0].sigma_orientation_rad,
+            Eigen::Vector3d::Constant(kDefaultSigmaOrientation_rad));
+  EXPECT_EQ(plain.measurements[0].target, -1);
+}
+
+TEST(MeasurementCsvSigma, BadStandardDeviationsAreErrors) {
+  expectCsvError(withColumns("sigma_position_mm", {"0.1", "0"}), 3,
+                 "column 'sigma_position_mm': '0' is not a standard deviation; expected a number "
+                 "greater than 0");
+  expectCsvError(withColumns("sigma_position_mm", {"-0.1"}), 2,
+                 "column 'sigma_position_mm': '-0.1' is not a standard deviation");
+  expectCsvError(withColumns("sigma_position_mm", {"inf"}), 2,
+                 "column 'sigma_position_mm': 'inf' is not a finite number");
+  expectCsvError(withColumns("sigma_position_mm", {""}), 2,
+                 "column 'sigma_position_mm' is empty; expected a number");
+  expectCsvError(withColumns("sigma_x_mm,sigma_z_mm", {"1,1"}), 1,
+                 "missing column 'sigma_y' (sigma_y_mm or sigma_y_m): a file gives the standard "
+                 "deviations of x, y, z for all three axes or for none (or one column for the "
+                 "three: sigma_position)");
+  expectCsvError(withColumns("sigma_x_mm,sigma_position_mm", {"1,1"}), 1,
+                 "column 'sigma_position_mm' duplicates column 'sigma_x_mm' (both are the "
+                 "standard deviation of x)");
+  expectCsvError(withColumns("sigma_orientation_rad", {"0.001"}), 1,
+                 "column 'sigma_orientation_rad' is the standard deviations of the orientation, "
+                 "but the file has no orientation columns");
+  expectCsvError(withColumns("sigma_x", {"1"}), 1,
+                 "column 'sigma_x' states no unit; name it sigma_x_mm or sigma_x_m, or give the "
+                 "length unit");
+  expectCsvError(withColumns("sigma_x_deg", {"1"}), 1,
+                 "column 'sigma_x_deg': 'deg' is not a unit for it; sigma_x is a standard "
+                 "deviation of a position, so expected sigma_x_mm or sigma_x_m");
+}
+
+TEST(MeasurementCsvSigma, DefaultsAndInstrumentsFromTheOptions) {
+  CsvOptions options;
+  options.sigma_position_mm = 0.05;
+  options.sigma_orientation_rad = 2e-4;
+  options.instruments["at960"] = {0.02, 1e-4};
+  options.instruments["camera"] = {0.5, 5e-3};
+  std::vector<InputWarning> warnings;
+  const std::string text = std::string(kJoints) + ",qw,qx,qy,qz,instrument\n" +
+                           "1,10,20,-30,40,50,60,515,0,712,1,0,0,0,at960\n"
+                           "2,10,20,-30,40,50,60,515,0,712,1,0,0,0,camera\n"
+                           "3,10,20,-30,40,50,60,515,0,712,1,0,0,0,\"old tracker\"\n"
+                           "4,11,20,-30,40,50,60,515,0,712,1,0,0,0,\n";
+  const MeasurementSet data = parseMeasurementCsv(text, "cell.csv", irb140(), options, &warnings);
+  ASSERT_EQ(data.size(), 4);
+  EXPECT_EQ(data.measurements[0].sigma_position_mm, Eigen::Vector3d::Constant(0.02));
+  EXPECT_EQ(data.measurements[0].sigma_orientation_rad, Eigen::Vector3d::Constant(1e-4));
+  EXPECT_EQ(data.measurements[1].sigma_position_mm, Eigen::Vector3d::Constant(0.5));
+  EXPECT_EQ(data.measurements[1].sigma_orientation_rad, Eigen::Vector3d::Constant(5e-3));
+  for (int i : {2, 3}) {  // an instrument without an entry, and none: the defaults
+    EXPECT_EQ(data.measurements[static_cast<size_t>(i)].sigma_position_mm,
+              Eigen::Vector3d::Constant(0.05));
+    EXPECT_EQ(data.measurements[static_cast<size_t>(i)].sigma_orientation_rad,
+              Eigen::Vector3d::Constant(2e-4));
+  }
+  // Same joint values seen by two instruments are two measurements, not a duplicate pose.
+  EXPECT_TRUE(warnings.empty()) << warnings.front().format();
+
+  // Sigma columns win over the instrument's values.
+  const MeasurementSet columns = parseMeasurementCsv(
+      std::string(kJoints) + ",instrument,sigma_position_mm\n" + kPose + ",at960,0.3\n",
+      "cell.csv", irb140(), options, &warnings);
+  EXPECT_EQ(columns.measurements[0].sigma_position_mm, Eigen::Vector3d::Constant(0.3));
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].format(),
+            "cell.csv: warning: instrument 'camera' is given in the options but occurs in no row "
+            "of the file");
+
+  warnings.clear();
+  parseMeasurementCsv(std::string(kHeader) + kPose + "\n", "cell.csv", irb140(), options,
+                      &warnings);
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_EQ(warnings[0].message,
+            "instrument 'at960' is given in the options but occurs in no row of the file (the "
+            "file has no instrument column)");
+
+  CsvOptions bad;
+  bad.sigma_position_mm = 0.0;
+  EXPECT_THROW(parseMeasurementCsv(std::string(kHeader) + kPose + "\n", "cell.csv", irb140(), bad),
+               InputError);
+  bad = CsvOptions();
+  bad.instruments["x"] = {1.0, std::nan("")};
+  try {
+    parseMeasurementCsv(std::string(kHeader) + kPose + "\n", "cell.csv", irb140(), bad);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "option instruments['x'].orientation_rad = nan rad is not a standard deviation; "
+              "expected a finite number greater than 0");
+  }
+}
+
+TEST(MeasurementCsvRename, ColumnsOfOtherToolsAreRenamed) {
+  CsvOptions options;
+  options.rename = {{"X", "x_m"}, {"Y", "y_m"}, {"Z", "z_m"}, {"A", "roll"}, {"B", "pitch"},
+                    {"C", "yaw"}, {"axis1", "q1"}, {"axis2", "j2"}};
+  options.angle = AngleUnit::kDegree;
+  const MeasurementSet data = parseMeasurementCsv(
+      "axis1,axis2,j3,j4,j5,j6,X,Y,Z,A,B,C\n10,20,-30,40,50,60,0.5,-0.25,0.75,0,90,180\n",
+      "kuka.csv", irb140(), options);
+  const Measurement& m = data.measurements[0];
+  EXPECT_EQ(m.q[0], 10 * kDeg);
+  EXPECT_EQ(m.q[1], 20 * kDeg);
+  EXPECT_EQ(m.p_world_tcp_mm, Eigen::Vector3d(500, -250, 750));
+  expectRotation(m.R_world_tcp, rotZ(kPi) * rotY(kPi / 2));
+
+  options.rename = {{"x1", "x_mm"}};
+  expectInputError(
+      [&] { parseMeasurementCsv(std::string(kHeader) + kPose + "\n", "cell.csv", irb140(), options); },
+      "cell.csv", 1,
+      "cannot rename column 'x1' to 'x_mm': the header has no column 'x1'; its columns are "
+      "'pose', 'j1_deg', 'j2_deg', 'j3_deg', 'j4_deg', 'j5_deg', 'j6_deg', 'x_mm', 'y_mm', "
+      "'z_mm'");
+  // Renamed columns follow the usual rules, and messages name both names.
+  options = CsvOptions();
+  options.rename = {{"x1", "x"}, {"temp", "temperature"}};
+  expectInputError(
+      [&] {
+        parseMeasurementCsv("pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,y_mm,z_mm\n",
+                            "cell.csv", irb140(), options);
+      },
+      "cell.csv", 1, "cannot rename column 'temp' to 'temperature': the header has no column 'temp'");
+  options.rename = {{"x1", "x"}};
+  expectInputError(
+      [&] {
+        parseMeasurementCsv("pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,y_mm,z_mm\n1,0,0,0,0,0,0,1,2,3\n",
+                            "cell.csv", irb140(), options);
+      },
+      "cell.csv", 1,
+      "column 'x1' (renamed 'x') states no unit; name it x_mm or x_m, or give the length unit");
+  options.rename = {{"x1", "x_mm"}};
+  expectInputError(
+      [&] {
+        parseMeasurementCsv(
+            "pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,y_mm,z_mm\n1,0,0,0,0,0,0,abc,2,3\n",
+            "cell.csv", irb140(), options);
+      },
+      "cell.csv", 2, "column 'x1' (renamed 'x_mm'): 'abc' is not a number");
+  expectInputError(
+      [&] {
+        parseMeasurementCsv(
+            "pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,x_mm,y_mm,z_mm\n", "cell.csv",
+            irb140(), options);
+      },
+      "cell.csv", 1, "column 'x_mm' duplicates column 'x1' (renamed 'x_mm') (both are x)");
+}
+
+TEST(MeasurementCsvRename, ReadsTheFigarohUr10eFileUnchanged) {
+  const std::string path = std::string(KINCAL_SOURCE_DIR) +
+                           "/tests/data/measurements/ur10e_figaroh/calibration.csv";
+  const KinematicModel model = builtinModel("ur10e");
+  CsvOptions options;
+  options.rename = {{"x1", "x_m"},
+                    {"y1", "y_m"},
+                    {"z1", "z_m"},
+                    {"phix1", "roll_rad"},
+                    {"phiy1", "pitch_rad"},
+                    {"phiz1", "yaw_rad"},
+                    {"shoulder_pan_joint", "q1_rad"},
+                    {"shoulder_lift_joint", "q2_rad"},
+                    {"elbow_joint", "q3_rad"},
+                    {"wrist_1_joint", "q4_rad"},
+                    {"wrist_2_joint", "q5_rad"},
+                    {"wrist_3_joint", "q6_rad"}};
+  std::vector<InputWarning> warnings;
+  const MeasurementSet data = readMeasurementCsv(path, model, options, &warnings);
+  EXPECT_TRUE(warnings.empty()) << warnings.front().format();
+  ASSERT_EQ(data.size(), 23);
+  EXPECT_EQ(residualRows(data), 23 * 6);
+  // The first row, as written in the file.
+  const Measurement& m = data.measurements[0];
+  EXPECT_EQ(m.source_line, 2);
+  EXPECT_DOUBLE_EQ(m.p_world_tcp_mm.x(), 908.8284523365023);
+  EXPECT_DOUBLE_EQ(m.p_world_tcp_mm.z(), 1252.6995668918641);
+  EXPECT_EQ(m.q[0], 1.589200496673584);
+  EXPECT_EQ(m.q[5], 2.2316081523895264);
+  expectRotation(m.R_world_tcp, rotZ(-2.3796294050596307) * rotY(-0.5109858420062574) *
+                                    rotX(-1.1869330161318221));
+  EXPECT_EQ(readTargetNames(path, options), std::vector<std::string>{});
+}
+
+TEST(MeasurementCsvTargets, NamesResolveAgainstTheModel) {
+  KinematicModel model = withTarget(withTarget(irb140(), "smr1"), "smr2");
+  const std::string text = std::string(kJoints) + ",target\n" +
+                           "1,10,20,-30,40,50,60,515,0,712,smr2\n"
+                           "2,10,20,-30,40,50,60,515,0,712,smr1\n"
+                           "3,10,20,-30,40,50,60,515,0,712,\n"
+                           "4,10,20,-30,40,50,60,515,0,712,smr2\n";
+  std::vector<InputWarning> warnings;
+  const MeasurementSet data = parseMeasurementCsv(text, "nest.csv", model, {}, &warnings);
+  ASSERT_EQ(data.size(), 4);
+  EXPECT_EQ(data.measurements[0].target, 1);
+  EXPECT_EQ(data.measurements[1].target, 0);
+  EXPECT_EQ(data.measurements[2].target, -1);  // empty: the model's TCP
+  EXPECT_EQ(data.measurements[3].target, 1);
+  ASSERT_EQ(warnings.size(), 1u);  // the same target twice at the same pose
+  EXPECT_EQ(warnings[0].format(),
+            "nest.csv:5: warning: duplicate pose: lines 2 and 5 have the same joint values and "
+            "target 'smr2'");
+
+  EXPECT_EQ(parseTargetNames(text, "nest.csv"), (std::vector<std::string>{"smr2", "smr1"}));
+  EXPECT_EQ(parseTargetNames(std::string(kHeader) + kPose + "\n", "cell.csv"),
+            std::vector<std::string>{});
+  CsvOptions options;
+  options.rename = {{"SMR", "target"}};
+  EXPECT_EQ(parseTargetNames("a,SMR\n1,n3\n2,n1\n3,n3\n", "other.csv", options),
+            (std::vector<std::string>{"n3", "n1"}));
+  expectInputError([&] { parseTargetNames("a,target\n1,n3\n2\n", "other.csv"); }, "other.csv", 3,
+                   "the row has 1 fields, the header has 2 columns");
+  expectInputError([&] { parseTargetNames("# nothing\n", "other.csv"); }, "other.csv", 1,
+                   "the file has no header line");
+
+  expectInputError([&] { parseMeasurementCsv(text + "5,0,0,0,0,0,0,1,2,3,smr3\n", "nest.csv", model); },
+                   "nest.csv", 6,
+                   "column 'target': the model 'irb140-paper' has no target 'smr3'; its targets "
+                   "are 'smr1', 'smr2'");
+  expectInputError([&] { parseMeasurementCsv(text, "nest.csv", irb140()); }, "nest.csv", 2,
+                   "column 'target': the model 'irb140-paper' has no target 'smr2': it has no "
+                   "targets besides its TCP; add the file's targets to the model first");
+  // readTargetNames first, then add the targets, then read.
+  KinematicModel grown = irb140();
+  for (const std::string& name : parseTargetNames(text, "nest.csv")) grown = withTarget(grown, name);
+  EXPECT_EQ(parseMeasurementCsv(text, "nest.csv", grown).measurements[0].target, 0);
+}
+
+TEST(MeasurementCsvRoundTrip, OrientationSigmaAndTargetsComeBack) {
+  const KinematicModel model = withTarget(withTarget(irb140(), "smr1"), "smr, two");
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  MeasurementSet data;
+  for (int i = 0; i < 300; ++i) {
+    Measurement m;
+    m.q = Eigen::VectorXd::Zero(6);
+    for (int j = 0; j < 6; ++j) m.q[j] = std::round(unit(rng) * 1700000) / 10000 * kDeg;
+    m.p_world_tcp_mm = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)) * 1000.0;
+    m.has_orientation = true;
+    const Eigen::Vector3d axis = Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+    m.R_world_tcp = rodrigues(axis, unit(rng) * kPi);
+    m.sigma_position_mm = Eigen::Vector3d(0.01, 0.02, 0.03 + i * 1e-5);
+    m.sigma_orientation_rad = Eigen::Vector3d::Constant(1e-4 * (1 + i % 3));
+    m.target = i % 3 - 1;
+    data.measurements.push_back(m);
+  }
+  const std::string text = measurementsToCsv(data, model);
+  EXPECT_EQ(text.rfind("# kincal measurements\n"
+                       "pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x_mm,y_mm,z_mm,qw,qx,qy,qz,"
+                       "sigma_x_mm,sigma_y_mm,sigma_z_mm,sigma_orientation_rad,target\n",
+                       0),
+            0u)
+      << text.substr(0, 300);
+  EXPECT_NE(text.find(",\"smr, two\"\n"), std::string::npos);
+  const MeasurementSet back = parseMeasurementCsv(text, "round.csv", model);
+  ASSERT_EQ(back.size(), data.size());
+  for (int i = 0; i < data.size(); ++i) {
+    const Measurement& a = data.measurements[static_cast<size_t>(i)];
+    const Measurement& b = back.measurements[static_cast<size_t>(i)];
+    EXPECT_EQ(b.q, a.q);
+    EXPECT_EQ(b.p_world_tcp_mm, a.p_world_tcp_mm);
+    EXPECT_TRUE(b.has_orientation);
+    expectRotation(b.R_world_tcp, a.R_world_tcp, 1e-15);
+    EXPECT_EQ(b.sigma_position_mm, a.sigma_position_mm);
+    EXPECT_EQ(b.sigma_orientation_rad, a.sigma_orientation_rad);
+    EXPECT_EQ(b.target, a.target);
+  }
+  // Once read back, writing again gives the same file but for the last digit of a quaternion.
+  const MeasurementSet again = parseMeasurementCsv(measurementsToCsv(back, model), "again.csv", model);
+  for (int i = 0; i < data.size(); ++i) {
+    expectRotation(again.measurements[static_cast<size_t>(i)].R_world_tcp,
+                   data.measurements[static_cast<size_t>(i)].R_world_tcp, 1e-15);
+  }
+}
+
+TEST(MeasurementCsvRoundTrip, OnlyColumnsThatSaySomethingAreWritten) {
+  MeasurementSet data;
+  Measurement m;
+  m.q = Eigen::VectorXd::Zero(6);
+  m.p_world_tcp_mm = Eigen::Vector3d(1, 2, 3);
+  m.sigma_orientation_rad = Eigen::Vector3d::Constant(0.5);  // no orientation: not written
+  data.measurements.push_back(m);
+  EXPECT_EQ(measurementsToCsv(data, irb140()),
+            std::string("# kincal measurements\n") + kHeader + "1,0,0,0,0,0,0,1,2,3\n");
+  data.measurements[0].sigma_position_mm = Eigen::Vector3d::Constant(0.25);
+  data.measurements[0].has_orientation = true;
+  Eigen::Matrix3d quarter_turn;
+  quarter_turn << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  data.measurements[0].R_world_tcp = quarter_turn;
+  data.measurements[0].sigma_orientation_rad = Eigen::Vector3d(1e-3, 1e-3, 2e-3);
+  const std::string text = measurementsToCsv(data, irb140());
+  const std::string head = std::string("# kincal measurements\n") + kJoints +
+                           ",qw,qx,qy,qz,sigma_position_mm,sigma_rx_rad,sigma_ry_rad,sigma_rz_rad\n"
+                           "1,0,0,0,0,0,0,1,2,3,0.70710678118654";
+  EXPECT_EQ(text.rfind(head, 0), 0u) << text;
+  const std::string tail = ",0.25,0.001,0.001,0.002\n";
+  ASSERT_GT(text.size(), tail.size());
+  EXPECT_EQ(text.substr(text.size() - tail.size()), tail) << text;
+  const MeasurementSet back = parse(text);
+  expectRotation(back.measurements[0].R_world_tcp, quarter_turn, 1e-15);
+  EXPECT_EQ(back.measurements[0].sigma_orientation_rad, Eigen::Vector3d(1e-3, 1e-3, 2e-3));
+
+  // The TCP in a model with targets: an empty target field.
+  const KinematicModel nest = withTarget(irb140(), "smr1");
+  data.measurements[0].has_orientation = false;
+  data.measurements[0].sigma_position_mm = Eigen::Vector3d::Constant(1.0);
+  EXPECT_EQ(measurementsToCsv(data, nest),
+            std::string("# kincal measurements\n") + kJoints + ",target\n1,0,0,0,0,0,0,1,2,3,\n");
+
+  data.measurements.push_back(data.measurements[0]);
+  data.measurements[0].has_orientation = true;
+  EXPECT_THROW(measurementsToCsv(data, irb140()), InputError);  // orientation on some rows only
+  data.measurements[0].has_orientation = false;
+  data.measurements[1].target = 1;
+  EXPECT_THROW(measurementsToCsv(data, nest), InputError);  // no such target
+}
+
+TEST(MeasurementCsvOrientation, CsvUnitsStillConvert) {
+  CsvUnits units;
+  units.length = LengthUnit::kMetre;
+  const CsvOptions options = units;
+  EXPECT_EQ(options.length, LengthUnit::kMetre);
+  EXPECT_FALSE(options.angle.has_value());
+  EXPECT_FALSE(options.orientation.has_value());
+  EXPECT_DOUBLE_EQ(parse("j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x,y,z\n0,0,0,0,0,0,1,2,3\n",
+                         units)
+                       .measurements[0]
+                       .p_world_tcp_mm.z(),
+                   3000.0);
 }
 
 }  // namespace

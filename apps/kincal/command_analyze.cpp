@@ -1,16 +1,68 @@
 // kincal analyze: which parameters a pose set can identify, and why the others cannot be.
 #include <fmt/core.h>
 
+#include <cmath>
 #include <memory>
+#include <string>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/json_report.hpp"
+#include "kincal/observability.hpp"
 #include "kincal/simulation.hpp"
 
 namespace kincal::cli {
 namespace {
+
+// A value of an index: 4 significant digits; "inf" and "-inf" for a singular Jacobian.
+std::string indexValue(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  return fmt::format("{:.4g}", x);
+}
+
+// What the singular values of the scaled Jacobian are measured in, for the line under the block.
+std::string singularValueUnit(ColumnScaling scaling) {
+  switch (scaling) {
+    case ColumnScaling::kPaper:
+      return "mm of TCP motion per scaled parameter unit (one unit moves the TCP 1 mm RMS over "
+             "the poses)";
+    case ColumnScaling::kUnitNorm:
+      return "dimensionless (unit-norm columns)";
+    case ColumnScaling::kNone:
+      return "mixed mm/mm and mm/rad (unscaled columns: every index but D depends on the units)";
+  }
+  return "";
+}
+
+// The observability indices of the identifiable set, as an aligned block.
+std::string describeObservability(const ObservabilityIndices& o, ColumnScaling scaling) {
+  std::string out = fmt::format(
+      "observability of the {} identifiable parameters ({} poses, {} equations; columns scaled: "
+      "{}):\n",
+      o.parameters, o.poses, o.equations, columnScalingName(scaling));
+  const auto line = [&out](const char* name, const char* author, const char* formula, double value,
+                           const char* meaning) {
+    out += fmt::format("  {:<3}{:<18}{:<28}{:>11}  {}\n", name, author, formula, indexValue(value),
+                       meaning);
+  };
+  line("O1", "Borm-Menq", "(s_1...s_n)^(1/n)/sqrt(m)", o.o1,
+       "geometric mean of the singular values, per pose");
+  line("O2", "Driels-Pathre", "s_n / s_1", o.o2,
+       "inverse condition number, 1/k(J) (k < 100: O2 > 0.01)");
+  line("O3", "Nahvi", "s_n", o.o3, "least observable combination of parameters");
+  line("O4", "Nahvi-Hollerbach", "s_n^2 / s_1", o.o4, "noise amplification index");
+  line("O5", "", "1 / s_1", o.o5, "inverse of the largest singular value");
+  line("D", "D-optimality", "log det(J^T J)", o.log_det, "= 2 sum log s_i");
+  const Eigen::Index n = o.singular_values.size();
+  out += fmt::format("  s_1 = {}, s_n = {}: {}\n", indexValue(n > 0 ? o.singular_values[0] : 0.0),
+                     indexValue(n > 0 ? o.singular_values[n - 1] : 0.0),
+                     singularValueUnit(scaling));
+  out += "  larger is better for O1 to O4 and D";
+  if (!o.full_rank) out += "; the Jacobian is rank-deficient: O1 to O4 are 0, D is -inf";
+  out += "\n";
+  return out;
+}
 
 struct AnalyzeOptions {
   std::string model = "irb140-paper";
@@ -50,6 +102,11 @@ int runAnalyze(const AnalyzeOptions& o) {
   fmt::print("model {}: {} parameters, {} joints\nposes: {}\ncolumn scaling: {}\n", model.name,
              parameterCount(model), jointCount(model), source, columnScalingName(options.scaling));
   fmt::print("{}", describeIdentifiability(r, o.threshold));
+  // The indices of the parameters the analysis keeps, on the same poses and with the same column
+  // scaling: O2 is then 1 / condition_final.
+  const ObservabilityIndices indices =
+      observabilityOfPoses(model, qs, r.identifiable, options.scaling);
+  fmt::print("{}", describeObservability(indices, options.scaling));
   if (!o.json.empty()) {
     nlohmann::json report;
     report["command"] = "analyze";
@@ -61,6 +118,10 @@ int runAnalyze(const AnalyzeOptions& o) {
     report["condition_threshold"] = o.threshold;
     report["parameters"] = parametersToJson(model);
     report["identifiability"] = toJson(r);
+    nlohmann::json observability = toJson(indices);
+    observability["of"] = "identifiable parameters";
+    observability["column_scaling"] = columnScalingName(options.scaling);
+    report["observability"] = observability;
     writeJson(report, o.json);
   }
   return kExitOk;

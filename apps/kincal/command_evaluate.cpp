@@ -35,7 +35,7 @@ int runEvaluate(const EvaluateOptions& o) {
                              "dy_mm", "dz_mm", "error_mm");
   for (int i = 0; i < data.size(); ++i) {
     const Measurement& m = data.measurements[static_cast<size_t>(i)];
-    const Eigen::Vector3d d = m.p_world_tcp_mm - forwardKinematics(model, m.q).translation();
+    const Eigen::Vector3d d = m.p_world_tcp_mm - forwardKinematics(model, m.q, Eigen::VectorXd(), m.target).translation();
     if (o.per_pose) {
       fmt::print("{:>5} {:>6} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}\n", i, m.source_line, d.x(),
                  d.y(), d.z(), d.norm());

@@ -1,4 +1,5 @@
-// kincal study: the paper's simulated calibration campaign (Figs 2-5) in one command.
+// kincal study: the paper's simulated calibration campaign (Figs 2-5) in one command, with
+// planned against random poses (Fig. 6).
 #include <fmt/core.h>
 
 #include <chrono>
@@ -31,6 +32,10 @@ struct StudyCliOptions {
   std::string json;
   bool no_figures = false;
   bool quiet = false;
+  bool no_planning = false;
+  int planning_trials = StudyPlanningOptions().trials;
+  std::vector<int> planning_pose_counts = StudyPlanningOptions().pose_counts;
+  int planning_candidates = StudyPlanningOptions().candidates;
 };
 
 void makeFolder(const std::string& path) {
@@ -66,6 +71,20 @@ int runStudyCommand(const StudyCliOptions& o) {
   options.noise = NoiseModel::parse(o.noise);
   options.errors = {o.length_error_mm, o.angle_error_rad};
   options.identifiability.condition_threshold = o.threshold;
+  options.planning.run = !o.no_planning;
+  if (!o.no_planning) {
+    if (o.planning_trials < 1) {
+      throw InputError("--planning-trials must be at least 1 (got " +
+                       std::to_string(o.planning_trials) + ")");
+    }
+    if (o.planning_candidates < 1) {
+      throw InputError("--planning-candidates must be at least 1 (got " +
+                       std::to_string(o.planning_candidates) + ")");
+    }
+    options.planning.trials = o.planning_trials;
+    options.planning.pose_counts = o.planning_pose_counts;
+    options.planning.candidates = o.planning_candidates;
+  }
   options.validate();
   // Without gnuplot the figures cannot be drawn: say so before the work, not after it.
   if (!o.no_figures) {
@@ -85,8 +104,19 @@ int runStudyCommand(const StudyCliOptions& o) {
   {
     ProgressBar bar("study: sweep of point counts",
                     options.trials * static_cast<int>(options.point_counts.size()), o.quiet);
-    result = runStudy(model, options, [&bar](int done, int) { bar.update(done); });
+    std::unique_ptr<ProgressBar> planning_bar;
+    result = runStudy(
+        model, options, [&bar](int done, int) { bar.update(done); },
+        [&](int done, int total) {
+          if (!planning_bar) {
+            bar.finish();
+            planning_bar = std::make_unique<ProgressBar>(
+                "study: planned against random poses (trials)", total, o.quiet);
+          }
+          planning_bar->update(done);
+        });
     bar.finish();
+    if (planning_bar) planning_bar->finish();
   }
   const double study_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -134,7 +164,8 @@ CommandRunner addStudyCommand(CLI::App& app) {
       "study",
       "Run the paper's simulated calibration campaign: identifiability (Fig. 2), accuracy "
       "against the number of points (Fig. 3), deviation per point (Fig. 4), errors per "
-      "iteration (Fig. 5); writes JSON, CSV, gnuplot scripts and PNG/SVG figures");
+      "iteration (Fig. 5), planned against random poses (Fig. 6); writes JSON, CSV, gnuplot "
+      "scripts and PNG/SVG figures");
   sub->add_option("--model", o->model, "Built-in model name or model file")->capture_default_str();
   sub->add_option("--seed", o->seed, "Random seed; the same seed gives the same study")
       ->capture_default_str();
@@ -161,6 +192,18 @@ CommandRunner addStudyCommand(CLI::App& app) {
   sub->add_option("--json", o->json, "Also write the JSON report here (besides OUT/study.json)");
   sub->add_flag("--no-figures", o->no_figures,
                 "Write the figures' CSV and gnuplot scripts but do not run gnuplot");
+  sub->add_flag("--no-planning", o->no_planning,
+                "Skip the comparison of planned and random poses (Fig. 6)");
+  sub->add_option("--planning-trials", o->planning_trials,
+                  "True robots averaged over in the planned-against-random comparison (Fig. 6)")
+      ->capture_default_str();
+  sub->add_option("--planning-pose-counts", o->planning_pose_counts,
+                  "Numbers of poses compared in Fig. 6, increasing, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  sub->add_option("--planning-candidates", o->planning_candidates,
+                  "Candidate pool the planner chooses from in Fig. 6")
+      ->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress bar");
   return [o] { return runStudyCommand(*o); };
 }

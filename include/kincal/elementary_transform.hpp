@@ -29,8 +29,14 @@ struct ElementaryTransform {
   double joint_sign = 1.0;     ///< +1 or -1: direction of the joint variable along the axis
   std::string parameter_name;  ///< unique readable name of this transform's error parameter
   bool identify = true;        ///< default free (true) or fixed (false) in a calibration
+  /// -1: part of the chain for every measurement. k >= 0: the transform belongs to target k
+  /// (KinematicModel::targets) alone, a branch after the TCP that only measurements of that
+  /// target pass through.
+  int target = -1;
 
   bool isRotation() const { return motion == Motion::kRotation; }
+  /// True when a chain evaluated for `measured_target` passes through this transform.
+  bool onPathTo(int measured_target) const { return target < 0 || target == measured_target; }
 };
 
 /// The homogeneous transform Trans(axis, value) or Rot(axis, value); value in mm or rad.

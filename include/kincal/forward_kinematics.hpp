@@ -20,6 +20,11 @@ Eigen::Isometry3d forwardKinematics(const KinematicModel& model, const Eigen::Ve
 Eigen::Isometry3d forwardKinematics(const KinematicModel& model, const Eigen::VectorXd& q,
                                     const Eigen::VectorXd& error);
 
+/// Pose of target `target` (KinematicModel::targets; -1: the model's TCP) in the world frame.
+/// The transforms of other targets are skipped.
+Eigen::Isometry3d forwardKinematics(const KinematicModel& model, const Eigen::VectorXd& q,
+                                    const Eigen::VectorXd& error, int target);
+
 /// Value (mm or rad) of transform `index` for joint values `q` and parameter errors `error`.
 double transformValue(const ElementaryTransform& transform, const Eigen::VectorXd& q,
                       double error);

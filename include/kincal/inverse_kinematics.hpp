@@ -24,6 +24,7 @@
 #include <string>
 
 #include "kincal/kinematic_model.hpp"
+#include "kincal/orientation.hpp"
 
 namespace kincal {
 
@@ -114,16 +115,5 @@ IkResult solveInverseKinematics(const KinematicModel& model, const IkTarget& tar
 Eigen::Isometry3d jointJacobian(const KinematicModel& model, const Eigen::VectorXd& q,
                                 const Eigen::VectorXd& error, bool with_orientation,
                                 Eigen::MatrixXd* J_out);
-
-/// The world-frame rotation vector w with exp(w) R_actual = R_target (rad): the small rotation
-/// still to make. Its norm is the angle between the two orientations.
-Eigen::Vector3d orientationError(const Eigen::Matrix3d& R_target, const Eigen::Matrix3d& R_actual);
-
-/// R = Rz(yaw) Ry(pitch) Rx(roll), angles in rad (fixed-axis x-y-z, as most controllers write).
-Eigen::Matrix3d rotationFromRollPitchYaw(double roll_rad, double pitch_rad, double yaw_rad);
-
-/// (roll, pitch, yaw) in rad with R = Rz(yaw) Ry(pitch) Rx(roll), pitch in [-pi/2, pi/2]; at
-/// pitch = +-pi/2 the roll is set to 0.
-Eigen::Vector3d rollPitchYawFromRotation(const Eigen::Matrix3d& R);
 
 }  // namespace kincal

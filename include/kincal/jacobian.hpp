@@ -27,11 +27,12 @@ enum class Rows { kPosition = 3, kPose = 6 };
 inline int rowsPerPose(Rows rows) { return static_cast<int>(rows); }
 
 /// Jacobian of one pose with respect to all parameter errors: `J_out` must be
-/// rowsPerPose(rows) x parameterCount(model). Returns the TCP pose in the world frame.
-/// Columns are mm/mm or mm/rad for position rows, 0 or rad/rad for orientation rows.
+/// rowsPerPose(rows) x parameterCount(model). Returns the pose of `target` (-1: the TCP) in the
+/// world frame. Columns are mm/mm or mm/rad for position rows, 0 or rad/rad for orientation
+/// rows; the columns of other targets' transforms are zero.
 Eigen::Isometry3d poseJacobian(const KinematicModel& model, const Eigen::VectorXd& q,
                                const Eigen::VectorXd& error, Rows rows,
-                               Eigen::Ref<Eigen::MatrixXd> J_out);
+                               Eigen::Ref<Eigen::MatrixXd> J_out, int target = -1);
 
 /// Stacked Jacobian of several joint configurations: (rowsPerPose * m) x parameterCount.
 Eigen::MatrixXd identificationJacobian(const KinematicModel& model,

@@ -51,6 +51,9 @@ struct KinematicModel {
   std::vector<Joint> joints;
   std::vector<ElementaryTransform> chain;
   std::vector<ChainRow> rows;  ///< optional grouping of `chain`, for reports and writers
+  /// Names of the targets fixed to the flange beyond the TCP (SMRs on a nest), each reached
+  /// through the transforms whose `target` is its index. Empty for a single-target model.
+  std::vector<std::string> targets;
 };
 
 /// Number of error parameters: one per elementary transform.
@@ -74,9 +77,19 @@ std::vector<int> defaultFreeParameters(const KinematicModel& model);
 /// how an identified parameter set becomes a calibrated model.
 KinematicModel withCorrections(const KinematicModel& model, const Eigen::VectorXd& error);
 
+/// Index of the target called `name` in `model.targets`, or -1.
+int findTarget(const KinematicModel& model, const std::string& name);
+
+/// The model with a target `name` added: a row `target.<name>` of three translations
+/// (x, y, z, mm, in the TCP frame, starting at `offset_tcp_mm`), free to identify. Throws
+/// InputError when the name is taken.
+KinematicModel withTarget(const KinematicModel& model, const std::string& name,
+                          const Eigen::Vector3d& offset_tcp_mm = Eigen::Vector3d::Zero());
+
 /// Throws InputError when the model is inconsistent: a joint used by no transform or by two, a
 /// joint index out of range, a revolute joint on a translation (or prismatic on a rotation),
-/// duplicate or empty parameter names, empty chain, bad limits.
+/// duplicate or empty parameter names, empty chain, bad limits, a target transform that is
+/// not after every transform of the common chain or that carries a joint.
 void validateModel(const KinematicModel& model);
 
 /// True when every value of `q` lies within the joint limits.

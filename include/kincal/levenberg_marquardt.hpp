@@ -1,6 +1,9 @@
 // kincal: parameter identification by Levenberg-Marquardt (paper Eq. 15-16).
 //
-// The residual is b = M - B(p): measured minus modelled TCP positions (mm), 3 per pose. With
+// The residual is b = M - B(p): measured minus modelled TCP positions (mm), 3 per pose, and,
+// for 6-D measurements, the orientation error log(R_M R_B^T) (rad), 3 more. Each row is divided
+// by its standard deviation, and a robust loss may weight each measurement (robust_loss.hpp).
+// For the paper's problem (positions, sigma 1 mm, least squares) this is exactly Eq. 15-16. With
 // J = dB/dp, scaled by S (Eq. 20), each iteration solves
 //   (J_s^T J_s + mu I) dx = J_s^T b,   dp = S dx,
 // and applies the paper's damping schedule: a step that lowers |b| is accepted and mu /= lambda;
@@ -23,6 +26,7 @@
 #include "kincal/error_statistics.hpp"
 #include "kincal/kinematic_model.hpp"
 #include "kincal/measurement.hpp"
+#include "kincal/robust_loss.hpp"
 
 namespace kincal {
 
@@ -41,6 +45,12 @@ struct SolverOptions {
   /// Give up when mu exceeds this: no step lowers the residual.
   double max_mu = 1e12;
   ColumnScaling scaling = ColumnScaling::kPaper;
+  /// Least squares, or a robust loss that lets gross outliers count less (robust_loss.hpp).
+  RobustLossSpec loss;
+  /// A problem whose column-scaled Jacobian has a larger condition number at the start is
+  /// refused as ill-conditioned (or rank-deficient), naming the parameters involved, rather
+  /// than solved to an arbitrary answer. The identifiability analysis keeps far below this.
+  double max_condition = 1e6;
 
   /// Throws InputError on settings that cannot work (lambda <= 1, mu0 <= 0, ...).
   void validate() const;
@@ -52,6 +62,7 @@ enum class SolverStatus {
   kIterationLimit,  ///< max_iterations reached first
   kNoProgress,      ///< mu grew past max_mu: no step lowers the residual
   kInvalidProblem,  ///< fewer equations than parameters, non-finite values, no parameters
+  kIllConditioned,  ///< the data do not determine the parameters (rank-deficient or nearly)
 };
 
 std::string statusName(SolverStatus status);
@@ -76,6 +87,11 @@ struct CalibrationResult {
   int iterations = 0;
   ErrorStatistics initial;        ///< residuals at the start, against the measurements
   ErrorStatistics final;          ///< residuals at the end, against the measurements
+  double final_cost = 0.0;        ///< sum of rho(s) at the end (sigma^2)
+  /// Squared weighted residual s of each measurement at the end (sigma^2).
+  std::vector<double> weighted_squared_residuals;
+  /// Condition number of the column-scaled Jacobian at the start (unit-norm columns).
+  double condition = 0.0;
 
   /// True when `error` may be used: the solver converged or hit its iteration limit with finite
   /// values.

@@ -81,4 +81,31 @@ MeasurementSet simulateMeasurements(const KinematicModel& model,
                                     const std::vector<Eigen::VectorXd>& configurations,
                                     const NoiseModel& noise, Random& rng);
 
+/// A simulated instrument beyond the paper's: 6-D measurements, several targets per pose,
+/// stated standard deviations and gross outliers.
+struct SimulatedInstrument {
+  NoiseModel position_noise;          ///< per coordinate, mm
+  bool measure_orientation = false;   ///< 6-D: the orientation is measured too
+  double orientation_noise_rad = 0.0; ///< Gaussian sigma of each component of a small rotation
+  /// Targets measured at every pose (indices into model.targets; -1 the TCP), in order.
+  std::vector<int> targets = {-1};
+  /// Standard deviations written into the measurements (what the user would state).
+  Eigen::Vector3d sigma_position_mm = Eigen::Vector3d::Constant(kDefaultSigmaPosition_mm);
+  Eigen::Vector3d sigma_orientation_rad =
+      Eigen::Vector3d::Constant(kDefaultSigmaOrientation_rad);
+  /// Fraction of measurements given a gross error: a position offset of a length uniform in
+  /// [outlier_min_mm, outlier_max_mm], in a random direction.
+  double outlier_fraction = 0.0;
+  double outlier_min_mm = 10.0;
+  double outlier_max_mm = 50.0;
+};
+
+/// Measurements of the true robot (model + true_error) by `instrument` at `configurations`:
+/// one measurement per target and configuration. `outliers`, when given, receives the indices
+/// of the measurements given a gross error.
+MeasurementSet simulateInstrument(const KinematicModel& model, const Eigen::VectorXd& true_error,
+                                  const std::vector<Eigen::VectorXd>& configurations,
+                                  const SimulatedInstrument& instrument, Random& rng,
+                                  std::vector<int>* outliers = nullptr);
+
 }  // namespace kincal

@@ -1,4 +1,5 @@
-// kincal: the paper's whole simulated calibration campaign (Sec. 4-5, Figs 2-5) as one call.
+// kincal: the paper's whole simulated calibration campaign (Sec. 4-5, Figs 2-5) as one call,
+// with planned against random poses (Fig. 6).
 //
 //   StudyOptions options;                 // the paper's settings: 30 poses, noise U[0, 1] mm...
 //   options.seed = 1;
@@ -11,6 +12,9 @@
 // (deviation of each point after calibration) and Fig. 5 (errors at each Levenberg-Marquardt
 // iteration). The sweep gives Fig. 3: for each number of points, `trials` independent
 // calibrations, each with its own true robot, poses, identifiability analysis and noise.
+// Fig. 6 is comparePlannedWithRandom (planning_comparison.hpp) with the study's true-error
+// sizes, solver, identifiability settings, validation poses and seed, and the study's noise
+// without its mean: validation error against the number of poses, random and planned.
 //
 // Two kinds of error are kept apart everywhere:
 //  - against the measurements: |measured - modelled| on the poses used for the fit, the residual
@@ -27,6 +31,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,9 +41,30 @@
 #include "kincal/kinematic_model.hpp"
 #include "kincal/levenberg_marquardt.hpp"
 #include "kincal/measurement.hpp"
+#include "kincal/planning_comparison.hpp"
+#include "kincal/pose_planning.hpp"
 #include "kincal/simulation.hpp"
 
 namespace kincal {
+
+/// Settings of Fig. 6, planned against random poses. Everything else (true-error sizes, solver,
+/// identifiability threshold and scaling, validation poses, seed) is the study's. The noise is
+/// the study's noise less its mean (uniform [0, 1] mm becomes uniform [-0.5, 0.5] mm): the
+/// comparison measures against the noise-free true robot, and a constant noise offset, which
+/// the base translation absorbs whatever the poses, would hide the difference (see noiseMean).
+struct StudyPlanningOptions {
+  bool run = true;  ///< false: no comparison, no Fig. 6
+  /// Numbers of poses compared; 30 (the paper's campaign) is the reference of "planned poses
+  /// needed to match 30 random poses".
+  std::vector<int> pose_counts = {10, 12, 15, 18, 21, 24, 27, 30};
+  int trials = 4;        ///< true robots (and candidate pools) averaged over
+  int candidates = 500;  ///< candidate pool of each trial, the planner's choice set
+  PlanCriterion criterion = PlanCriterion::kD;
+  int random_restarts = 1;  ///< further descents of the planner from random starts
+};
+
+/// The random poses whose mean validation error planned poses are asked to match (Fig. 6).
+constexpr int kStudyReferenceRandomPoses = 30;
 
 /// Settings of a study. They do not depend on the model; the defaults are the paper's.
 struct StudyOptions {
@@ -51,6 +77,7 @@ struct StudyOptions {
   IdentifiabilityOptions identifiability;            ///< threshold 100, paper scaling
   SolverOptions solver;                              ///< the paper's LM settings
   std::uint64_t seed = 1;
+  StudyPlanningOptions planning;                     ///< Fig. 6
 
   /// Throws InputError on settings that cannot work (no poses, negative error bounds, ...).
   void validate() const;
@@ -58,6 +85,13 @@ struct StudyOptions {
 
 /// Mean noise vector of a noise model (mm per coordinate): (lo + hi) / 2 for uniform, else 0.
 double noiseMean(const NoiseModel& noise);
+
+/// The noise model less its mean: uniform [lo, hi] becomes uniform [lo - m, hi - m]; others are
+/// returned unchanged (their mean is 0).
+NoiseModel centeredNoise(const NoiseModel& noise);
+
+/// The options of Fig. 6's comparePlannedWithRandom, derived from the study's options.
+PlanningComparisonOptions planningComparisonOptions(const StudyOptions& options);
 
 /// One point of the main calibration (Fig. 4).
 struct PointDeviation {
@@ -151,13 +185,17 @@ struct StudyResult {
   std::vector<IterationErrors> iterations;  ///< one per solver iteration, 0 first
   std::vector<SweepRow> sweep;
   std::vector<SweepTrial> trials;  ///< every sweep calibration, row after row
+  /// Fig. 6: planned against random poses; empty when options.planning.run is false.
+  std::optional<PlanningComparisonResult> planning;
 };
 
-/// Runs the study. `progress(done, total)` is called as the sweep's calibrations finish.
+/// Runs the study. `progress(done, total)` is called as the sweep's calibrations finish, and
+/// `planning_progress(done, total)` as the trials of the planned-against-random comparison do.
 /// Deterministic: each calibration draws from a generator seeded by (seed, points, trial), so
-/// the same options give the same result.
+/// the same options give the same result; the comparison's draws come from the seed alone.
 StudyResult runStudy(const KinematicModel& model, const StudyOptions& options,
-                     const std::function<void(int done, int total)>& progress = {});
+                     const std::function<void(int done, int total)>& progress = {},
+                     const std::function<void(int done, int total)>& planning_progress = {});
 
 /// The whole result as JSON (mm, rad; every statistic says what it is measured against).
 nlohmann::json toJson(const StudyResult& result, const KinematicModel& model);
@@ -173,7 +211,8 @@ struct StudyFigure {
 };
 
 /// Figs 2-5 of the paper from the result: fig2_condition_number, fig3_accuracy_vs_points
-/// (only with a sweep), fig4_tcp_deviation, fig5_iterations (only when the solver ran).
+/// (only with a sweep), fig4_tcp_deviation, fig5_iterations (only when the solver ran), and
+/// fig6_planned_vs_random (only when the comparison ran).
 std::vector<StudyFigure> studyFigures(const StudyResult& result);
 
 }  // namespace kincal

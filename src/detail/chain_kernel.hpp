@@ -33,6 +33,7 @@ struct ChainLink {
   int joint = -1;        ///< joint variable index, or -1
   int joint_slot = -1;   ///< index among the transforms that carry a joint, or -1
   int free_column = -1;  ///< column in the free-parameter Jacobian, or -1 when fixed
+  int target = -1;       ///< -1: common chain; k: only on the path to target k
   double joint_sign = 1.0;
   double nominal = 0.0;  ///< mm or rad
 };
@@ -69,6 +70,8 @@ class ChainKernel {
       link.joint = t.joint;
       link.joint_sign = t.joint_sign;
       link.nominal = t.nominal;
+      link.target = t.target;
+      if (t.target >= 0) has_targets_ = true;
       if (t.joint >= 0) {
         link.joint_slot = joint_links_++;
       }
@@ -87,9 +90,11 @@ class ChainKernel {
   int jointLinks() const { return joint_links_; }
   int freeCount() const { return free_count_; }
   int freeRotations() const { return free_rotations_; }
+  bool hasTargets() const { return has_targets_; }
 
  private:
   std::vector<ChainLink> links_;
+  bool has_targets_ = false;
   int joint_links_ = 0;
   int free_count_ = 0;
   int free_rotations_ = 0;
@@ -204,13 +209,70 @@ inline void leverColumn(const double* axis, const double* origin, const Eigen::V
   column[2 * stride] = axis[0] * ly - axis[1] * lx;
 }
 
-/// TCP position in the world frame (mm).
+/// Position of `target` (-1: the TCP) in the world frame (mm).
 inline Eigen::Vector3d chainPosition(const ChainKernel& kernel, const ChainConstants& constants,
-                                     const double* pose_terms) {
+                                     const double* pose_terms, int target = -1) {
   Frame frame;
   const std::vector<ChainLink>& links = kernel.links();
-  for (size_t k = 0; k < links.size(); ++k) applyLink(links[k], k, constants, pose_terms, frame);
+  for (size_t k = 0; k < links.size(); ++k) {
+    if (links[k].target >= 0 && links[k].target != target) continue;
+    applyLink(links[k], k, constants, pose_terms, frame);
+  }
   return frame.o;
+}
+
+/// World frame of `target` (-1: the TCP) and the position rows (and, when `orientation`, the
+/// three orientation rows after them) of the free-parameter Jacobian: entry (r, c) is written to
+/// J[r * row_stride + c * column_stride]. Columns of transforms not on the path are zero.
+/// `scratch` holds 6 doubles per free rotation.
+template <bool orientation>
+inline Frame chainFrameAndJacobian(const ChainKernel& kernel, const ChainConstants& constants,
+                                   const double* pose_terms, int target, double* J,
+                                   Eigen::Index row_stride, Eigen::Index column_stride,
+                                   double* scratch) {
+  constexpr int kRows = orientation ? 6 : 3;
+  Frame frame;
+  const std::vector<ChainLink>& links = kernel.links();
+  int rotations = 0;
+  for (size_t k = 0; k < links.size(); ++k) {
+    const ChainLink& link = links[k];
+    const bool on_path = link.target < 0 || link.target == target;
+    if (link.free_column >= 0) {
+      double* column = J + link.free_column * column_stride;
+      if (!on_path) {
+        for (int r = 0; r < kRows; ++r) column[r * row_stride] = 0.0;
+        continue;
+      }
+      if (link.rotation) {
+        // The lever arm needs the TCP position, known at the end: keep axis and origin.
+        double* keep = scratch + 6 * rotations++;
+        for (int r = 0; r < 3; ++r) {
+          keep[r] = frame.R(r, link.axis);
+          keep[3 + r] = frame.o[r];
+        }
+        if constexpr (orientation) {
+          for (int r = 0; r < 3; ++r) column[(3 + r) * row_stride] = frame.R(r, link.axis);
+        }
+      } else {
+        for (int r = 0; r < 3; ++r) column[r * row_stride] = frame.R(r, link.axis);
+        if constexpr (orientation) {
+          for (int r = 3; r < 6; ++r) column[r * row_stride] = 0.0;
+        }
+      }
+    } else if (!on_path) {
+      continue;
+    }
+    applyLink(link, k, constants, pose_terms, frame);
+  }
+  rotations = 0;
+  for (const ChainLink& link : links) {
+    if (link.free_column < 0 || !link.rotation) continue;
+    if (link.target >= 0 && link.target != target) continue;
+    const double* keep = scratch + 6 * rotations++;
+    double* column = J + link.free_column * column_stride;
+    leverColumn(keep, keep + 3, frame.o, column, row_stride);
+  }
+  return frame;
 }
 
 /// TCP position (mm) and the 3 position rows of the free-parameter Jacobian: entry (r, c) is
@@ -220,35 +282,9 @@ inline Eigen::Vector3d chainPositionAndJacobian(const ChainKernel& kernel,
                                                 const double* pose_terms, double* J,
                                                 Eigen::Index row_stride, Eigen::Index column_stride,
                                                 double* scratch) {
-  Frame frame;
-  const std::vector<ChainLink>& links = kernel.links();
-  int rotations = 0;
-  for (size_t k = 0; k < links.size(); ++k) {
-    const ChainLink& link = links[k];
-    if (link.free_column >= 0) {
-      if (link.rotation) {
-        // The lever arm needs the TCP position, known at the end: keep axis and origin.
-        double* keep = scratch + 6 * rotations++;
-        for (int r = 0; r < 3; ++r) {
-          keep[r] = frame.R(r, link.axis);
-          keep[3 + r] = frame.o[r];
-        }
-      } else {
-        double* column = J + link.free_column * column_stride;
-        for (int r = 0; r < 3; ++r) column[r * row_stride] = frame.R(r, link.axis);
-      }
-    }
-    applyLink(link, k, constants, pose_terms, frame);
-  }
-  const Eigen::Vector3d p = frame.o;
-  rotations = 0;
-  for (const ChainLink& link : links) {
-    if (link.free_column < 0 || !link.rotation) continue;
-    const double* keep = scratch + 6 * rotations++;
-    double* column = J + link.free_column * column_stride;
-    leverColumn(keep, keep + 3, p, column, row_stride);
-  }
-  return p;
+  return chainFrameAndJacobian<false>(kernel, constants, pose_terms, -1, J, row_stride,
+                                      column_stride, scratch)
+      .o;
 }
 
 }  // namespace kincal::detail

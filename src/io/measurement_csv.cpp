@@ -2,11 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <algorithm>
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -17,28 +23,144 @@
 namespace kincal {
 namespace {
 
-/// Positions stated in mm whose magnitudes all stay below this look like metres.
-constexpr double kSmallestPlausiblePosition_mm = 5.0;
-/// Positions stated in m with a magnitude above this look like millimetres.
-constexpr double kLargestPlausiblePosition_m = 50.0;
-/// Revolute joint values stated in deg whose magnitudes all stay below this (about 2 pi) look
-/// like radians.
-constexpr double kSmallestPlausibleJoint_deg = 6.3;
-/// Revolute joint values stated in rad with a magnitude above this (two turns) look like degrees.
-constexpr double kLargestPlausibleJoint_rad = 4.0 * kPi;
+// ---------------------------------------------------------------------------------------------
+// Orientation conventions: the one place where the numbers of a file become a rotation matrix.
+namespace orientation_columns {
 
-/// What a column holds.
-enum class ColumnKind { kPose, kJoint, kX, kY, kZ };
+/// A quaternion whose norm differs from 1 by more than this (1 %) is refused: rounding to a few
+/// decimals stays far below it, a wrong or shifted column far above.
+constexpr double kQuaternionNormTolerance = 1e-2;
+/// A matrix R with an element of R^T R - I larger than this in magnitude is refused.
+constexpr double kRotationMatrixTolerance = 1e-3;
 
-/// One header column, resolved against the model.
-struct Column {
-  std::string header;  ///< as written
-  ColumnKind kind = ColumnKind::kPose;
-  int joint = -1;                  ///< for kJoint
-  bool angle = false;              ///< a revolute joint column (else a length)
-  std::string unit;                ///< "deg", "rad", "mm" or "m"
-  double internal_per_unit = 1.0;  ///< rad or mm per one file unit
-};
+/// R = Rz(yaw) * Ry(pitch) * Rx(roll), angles in rad.
+Eigen::Matrix3d rotationFromRollPitchYaw(double roll, double pitch, double yaw) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+/// The rotation by |r| (rad) about r / |r|; the identity for r = 0.
+Eigen::Matrix3d rotationFromRotationVector(const Eigen::Vector3d& r) {
+  const double angle = r.norm();
+  if (!(angle > 0.0)) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
+}
+
+/// The rotation of the quaternion (w, x, y, z) after normalisation. Returns what is wrong with
+/// it, or an empty string.
+std::string rotationFromQuaternion(double w, double x, double y, double z, Eigen::Matrix3d* R) {
+  const double norm = std::sqrt(w * w + x * x + y * y + z * z);
+  if (norm == 0.0) {
+    return "the quaternion (qw, qx, qy, qz) is (0, 0, 0, 0); expected a unit quaternion";
+  }
+  if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance)) {
+    return fmt::format(
+        "the quaternion (qw, qx, qy, qz) = ({}, {}, {}, {}) has norm {:.6g}; expected a unit "
+        "quaternion (norm 1 within {})",
+        detail::formatDecimal(w), detail::formatDecimal(x), detail::formatDecimal(y),
+        detail::formatDecimal(z), norm, kQuaternionNormTolerance);
+  }
+  *R = Eigen::Quaterniond(w / norm, x / norm, y / norm, z / norm).toRotationMatrix();
+  return {};
+}
+
+/// The rotation closest to `M` (r11..r33) when M is one within kRotationMatrixTolerance. Returns
+/// what is wrong with M, or an empty string.
+std::string rotationFromMatrix(const Eigen::Matrix3d& M, Eigen::Matrix3d* R) {
+  const double deviation =
+      (M.transpose() * M - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(deviation <= kRotationMatrixTolerance)) {
+    return fmt::format(
+        "the matrix r11..r33 is not a rotation: an element of R^T R - I is {:.3g} in magnitude "
+        "(at most {} allowed)",
+        deviation, kRotationMatrixTolerance);
+  }
+  const double det = M.determinant();
+  if (det < 0.0) {
+    return fmt::format(
+        "the matrix r11..r33 is a reflection (determinant {:.6g}), not a rotation", det);
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  *R = svd.matrixU() * svd.matrixV().transpose();
+  return {};
+}
+
+/// The rotation stated by `values`, the components of `convention` in the order of
+/// componentNames (angles in rad). Returns what is wrong, or an empty string.
+std::string rotationFromValues(OrientationConvention convention, const std::array<double, 9>& v,
+                               Eigen::Matrix3d* R) {
+  switch (convention) {
+    case OrientationConvention::kRollPitchYaw:
+      *R = rotationFromRollPitchYaw(v[0], v[1], v[2]);
+      return {};
+    case OrientationConvention::kAxisAngle:
+      *R = rotationFromRotationVector(Eigen::Vector3d(v[0], v[1], v[2]));
+      return {};
+    case OrientationConvention::kQuaternion:
+      return rotationFromQuaternion(v[0], v[1], v[2], v[3], R);
+    case OrientationConvention::kMatrix: {
+      Eigen::Matrix3d M;
+      M << v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8];
+      return rotationFromMatrix(M, R);
+    }
+  }
+  return "unknown orientation convention";
+}
+
+/// The columns of each convention, in the order of rotationFromValues.
+const std::vector<std::string>& componentNames(OrientationConvention convention) {
+  static const std::vector<std::string> rpy = {"roll", "pitch", "yaw"};
+  static const std::vector<std::string> quaternion = {"qw", "qx", "qy", "qz"};
+  static const std::vector<std::string> rotation_vector = {"rx", "ry", "rz"};
+  static const std::vector<std::string> matrix = {"r11", "r12", "r13", "r21", "r22",
+                                                  "r23", "r31", "r32", "r33"};
+  switch (convention) {
+    case OrientationConvention::kRollPitchYaw:
+      return rpy;
+    case OrientationConvention::kQuaternion:
+      return quaternion;
+    case OrientationConvention::kAxisAngle:
+      return rotation_vector;
+    case OrientationConvention::kMatrix:
+      return matrix;
+  }
+  return rpy;
+}
+
+/// What an orientation column's name says about its convention: rx, ry, rz say nothing (they
+/// are roll, pitch, yaw in some tools and a rotation vector in others).
+enum class OrientationFamily { kRollPitchYaw, kQuaternion, kMatrix, kRxRyRz };
+
+/// The family and component of an orientation column name; false when it is none.
+bool orientationName(const std::string& name, OrientationFamily* family, int* component) {
+  const std::pair<OrientationFamily, OrientationConvention> families[] = {
+      {OrientationFamily::kRollPitchYaw, OrientationConvention::kRollPitchYaw},
+      {OrientationFamily::kQuaternion, OrientationConvention::kQuaternion},
+      {OrientationFamily::kMatrix, OrientationConvention::kMatrix},
+      {OrientationFamily::kRxRyRz, OrientationConvention::kAxisAngle}};
+  for (const auto& [f, convention] : families) {
+    const std::vector<std::string>& names = componentNames(convention);
+    const auto found = std::find(names.begin(), names.end(), name);
+    if (found != names.end()) {
+      *family = f;
+      *component = static_cast<int>(found - names.begin());
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace orientation_columns
+
+using orientation_columns::componentNames;
+using orientation_columns::OrientationFamily;
+using orientation_columns::orientationName;
+using orientation_columns::rotationFromValues;
+
+// ---------------------------------------------------------------------------------------------
+// Lines and fields.
 
 std::string trim(const std::string& text) {
   size_t begin = 0;
@@ -46,6 +168,11 @@ std::string trim(const std::string& text) {
   while (begin < end && (text[begin] == ' ' || text[begin] == '\t')) ++begin;
   while (end > begin && (text[end - 1] == ' ' || text[end - 1] == '\t')) --end;
   return text.substr(begin, end - begin);
+}
+
+std::string lowercase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
 }
 
 /// Splits one CSV line at commas. A field may be double-quoted ("a, b"), with "" for a quote.
@@ -78,15 +205,22 @@ std::vector<std::string> splitFields(const std::string& line) {
   return fields;
 }
 
+/// A field as CSV: quoted when it holds a comma, a quote or surrounding blanks.
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"") == std::string::npos && trim(text) == text) return text;
+  std::string out = "\"";
+  for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 /// A line of the file with its 1-based number.
 struct Line {
   int number = 0;
   std::string text;
 };
 
-/// The lines that carry content: without a byte-order mark, line ends (LF or CRLF), blank lines
-/// and `#` comments.
-std::vector<Line> contentLines(const std::string& text) {
+/// Every line of the file, without a byte-order mark and line ends (LF or CRLF).
+std::vector<Line> allLines(const std::string& text) {
   std::vector<Line> lines;
   size_t start = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   int number = 0;
@@ -96,27 +230,143 @@ std::vector<Line> contentLines(const std::string& text) {
     ++number;
     std::string line = text.substr(start, end - start);
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string trimmed = trim(line);
-    if (!trimmed.empty() && trimmed[0] != '#') lines.push_back({number, line});
+    lines.push_back({number, line});
     if (end == text.size()) break;
     start = end + 1;
   }
   return lines;
 }
 
+/// The lines that carry content: not blank, not `#` comments.
+std::vector<Line> contentLines(const std::vector<Line>& all) {
+  std::vector<Line> lines;
+  for (const Line& line : all) {
+    const std::string trimmed = trim(line.text);
+    if (!trimmed.empty() && trimmed[0] != '#') lines.push_back(line);
+  }
+  return lines;
+}
+
+/// The value of a comment line `# orientation: <value>` (any letter case); nothing when the line
+/// is no such line.
+std::optional<std::string> orientationDirective(const std::string& line) {
+  const std::string trimmed = trim(line);
+  if (trimmed.empty() || trimmed[0] != '#') return std::nullopt;
+  const std::string rest = trim(trimmed.substr(1));
+  const std::string keyword = "orientation";
+  if (lowercase(rest.substr(0, keyword.size())) != keyword) return std::nullopt;
+  const std::string after = trim(rest.substr(keyword.size()));
+  if (after.empty() || after[0] != ':') return std::nullopt;
+  return trim(after.substr(1));
+}
+
+std::string joinQuoted(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) out += (i > 0 ? ", '" : "'") + names[i] + "'";
+  return out;
+}
+
+/// The header's column names after `rename` (file header -> kincal header). Throws when a
+/// rename's source is not in the header.
+std::vector<std::string> renamedHeader(const std::vector<std::string>& fields,
+                                       const std::map<std::string, std::string>& rename,
+                                       const std::string& source, int line) {
+  for (const auto& [from, to] : rename) {
+    if (std::find(fields.begin(), fields.end(), from) == fields.end()) {
+      throw InputError(source, line,
+                       fmt::format("cannot rename column '{}' to '{}': the header has no column "
+                                   "'{}'; its columns are {}",
+                                   from, to, from, joinQuoted(fields)));
+    }
+    if (trim(to).empty()) {
+      throw InputError(source, line,
+                       fmt::format("cannot rename column '{}': the new name is empty", from));
+    }
+  }
+  std::vector<std::string> names = fields;
+  for (std::string& name : names) {
+    const auto found = rename.find(name);
+    if (found != rename.end()) name = trim(found->second);
+  }
+  return names;
+}
+
+std::string rowFieldCountMessage(size_t fields, size_t columns) {
+  return fmt::format("the row has {} fields, the header has {} columns", fields, columns);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The reader.
+
+/// Positions stated in mm whose magnitudes all stay below this look like metres.
+constexpr double kSmallestPlausiblePosition_mm = 5.0;
+/// Positions stated in m with a magnitude above this look like millimetres.
+constexpr double kLargestPlausiblePosition_m = 50.0;
+/// Revolute joint values stated in deg whose magnitudes all stay below this (about 2 pi) look
+/// like radians.
+constexpr double kSmallestPlausibleJoint_deg = 6.3;
+/// Revolute joint values stated in rad with a magnitude above this (two turns) look like degrees.
+constexpr double kLargestPlausibleJoint_rad = 4.0 * kPi;
+
+/// What a column holds.
+enum class ColumnKind {
+  kPose,
+  kJoint,
+  kX,
+  kY,
+  kZ,
+  kOrientation,
+  kSigmaPosition,
+  kSigmaOrientation,
+  kInstrument,
+  kTarget
+};
+
+/// What kind of value a column holds, and so which units it takes.
+enum class Quantity { kText, kUnitless, kLength, kAngle };
+
+/// `component` of a sigma column that gives the three components at once.
+constexpr int kAllComponents = 3;
+
+/// One header column, resolved against the model.
+struct Column {
+  std::string header;  ///< as written
+  std::string name;    ///< as read: the header after CsvOptions::rename
+  std::string base;    ///< `name` without its unit suffix
+  ColumnKind kind = ColumnKind::kPose;
+  Quantity quantity = Quantity::kText;
+  int joint = -1;  ///< for kJoint
+  /// For kOrientation: index among componentNames(convention). For sigma columns: x, y, z (0, 1,
+  /// 2) or kAllComponents.
+  int component = -1;
+  OrientationFamily family = OrientationFamily::kRollPitchYaw;               ///< kOrientation
+  OrientationConvention convention = OrientationConvention::kRollPitchYaw;  ///< kOrientation
+  std::string unit;                ///< "deg", "rad", "mm" or "m"; empty for text and unitless
+  double internal_per_unit = 1.0;  ///< rad or mm per one file unit
+};
+
+/// The column as messages name it: 'x_mm', or 'x1' (renamed 'x_m').
+std::string display(const Column& column) {
+  if (column.name == column.header) return "'" + column.header + "'";
+  return fmt::format("'{}' (renamed '{}')", column.header, column.name);
+}
+
 /// Reads a CSV for one model; holds what the header said while the rows are read.
 class CsvParser {
  public:
-  CsvParser(std::string source, const KinematicModel& model, const CsvUnits& units,
+  CsvParser(std::string source, const KinematicModel& model, const CsvOptions& options,
             std::vector<InputWarning>* warnings)
-      : source_(std::move(source)), model_(model), units_(units), warnings_(warnings) {}
+      : source_(std::move(source)), model_(model), options_(options), warnings_(warnings) {}
 
   MeasurementSet parse(const std::string& text) {
-    const std::vector<Line> lines = contentLines(text);
+    checkOptions();
+    const std::vector<Line> all = allLines(text);
+    const std::vector<Line> lines = contentLines(all);
     if (lines.empty()) {
       fail(1, "the file has no header line; expected a header such as '" + exampleHeader() +
                   "' followed by one row per pose");
     }
+    readDirectives(all, lines.front().number);
     parseHeader(lines.front());
     if (lines.size() == 1) {
       fail(lines.front().number,
@@ -126,6 +376,7 @@ class CsvParser {
     data.source = source_;
     for (size_t i = 1; i < lines.size(); ++i) data.measurements.push_back(parseRow(lines[i]));
     warnAboutUnits(lines.front().number);
+    warnAboutUnusedInstruments();
     return data;
   }
 
@@ -136,6 +387,60 @@ class CsvParser {
 
   void warn(int line, const std::string& message) const {
     if (warnings_ != nullptr) warnings_->push_back({source_, line, message});
+  }
+
+  static void checkSigmaOption(const std::string& what, double value, const char* unit) {
+    if (std::isfinite(value) && value > 0.0) return;
+    throw InputError(fmt::format("option {} = {} {} is not a standard deviation; expected a finite "
+                                 "number greater than 0",
+                                 what, detail::formatDecimal(value), unit));
+  }
+
+  void checkOptions() const {
+    checkSigmaOption("sigma_position_mm", options_.sigma_position_mm, "mm");
+    checkSigmaOption("sigma_orientation_rad", options_.sigma_orientation_rad, "rad");
+    for (const auto& [name, sigma] : options_.instruments) {
+      if (trim(name).empty()) throw InputError("option instruments: an instrument has no name");
+      checkSigmaOption("instruments['" + name + "'].position_mm", sigma.position_mm, "mm");
+      checkSigmaOption("instruments['" + name + "'].orientation_rad", sigma.orientation_rad, "rad");
+    }
+  }
+
+  /// Settles the stated orientation convention from the option and the `# orientation:` lines.
+  void readDirectives(const std::vector<Line>& all, int header_line) {
+    stated_ = options_.orientation;
+    if (stated_) stated_by_ = "given as an option";
+    int directive_line = 0;
+    for (const Line& line : all) {
+      const std::optional<std::string> value = orientationDirective(line.text);
+      if (!value) continue;
+      const std::optional<OrientationConvention> convention = parseOrientationConvention(*value);
+      if (line.number > header_line) {
+        if (!convention) continue;  // a comment that happens to begin with "orientation:"
+        fail(line.number,
+             fmt::format("'{}' must come before the header (line {})", trim(line.text),
+                         header_line));
+      }
+      if (!convention) {
+        fail(line.number, fmt::format("'{}': '{}' is not an orientation convention; expected "
+                                      "'# orientation: rpy', 'quaternion', 'axis-angle' or "
+                                      "'matrix'",
+                                      trim(line.text), *value));
+      }
+      if (directive_line > 0 && *convention != *stated_) {
+        fail(line.number, fmt::format("'{}' contradicts line {}, which says {}", trim(line.text),
+                                      directive_line, conventionName(*stated_)));
+      }
+      if (directive_line == 0 && stated_ && *convention != *stated_) {
+        fail(line.number,
+             fmt::format("'{}' contradicts the orientation convention given as an option ({})",
+                         trim(line.text), conventionName(*stated_)));
+      }
+      stated_ = convention;
+      directive_line = line.number;
+      stated_line_ = line.number;
+      stated_by_ = fmt::format("stated on line {}", line.number);
+    }
   }
 
   bool revolute(int joint) const {
@@ -158,7 +463,10 @@ class CsvParser {
     }
     return fmt::format(
         "expected pose, the joints {} (or q1..q{}) and x, y, z, each with a unit suffix "
-        "(_deg or _rad for revolute joints, _mm or _m for prismatic joints and x, y, z)",
+        "(_deg or _rad for revolute joints, _mm or _m for prismatic joints and x, y, z); "
+        "optional: an orientation (roll, pitch, yaw; qw, qx, qy, qz; r11..r33; rx, ry, rz with "
+        "a stated convention), standard deviations (sigma_x, sigma_y, sigma_z or "
+        "sigma_position; sigma_rx, sigma_ry, sigma_rz or sigma_orientation), instrument, target",
         joints, n);
   }
 
@@ -166,12 +474,14 @@ class CsvParser {
   bool resolveName(const std::string& name, Column* column) const {
     if (name == "x" || name == "y" || name == "z") {
       column->kind = name == "x" ? ColumnKind::kX : name == "y" ? ColumnKind::kY : ColumnKind::kZ;
+      column->quantity = Quantity::kLength;
       return true;
     }
     for (int j = 0; j < jointCount(model_); ++j) {
       if (model_.joints[static_cast<size_t>(j)].name == name) {
         column->kind = ColumnKind::kJoint;
         column->joint = j;
+        column->quantity = revolute(j) ? Quantity::kAngle : Quantity::kLength;
         return true;
       }
     }
@@ -181,100 +491,245 @@ class CsvParser {
       if (index < jointCount(model_)) {
         column->kind = ColumnKind::kJoint;
         column->joint = index;
+        column->quantity = revolute(index) ? Quantity::kAngle : Quantity::kLength;
         return true;
       }
+    }
+    if (orientationName(name, &column->family, &column->component)) {
+      column->kind = ColumnKind::kOrientation;
+      column->quantity = column->family == OrientationFamily::kQuaternion ||
+                                 column->family == OrientationFamily::kMatrix
+                             ? Quantity::kUnitless
+                             : Quantity::kAngle;
+      return true;
+    }
+    const std::pair<const char*, int> sigmas[] = {{"x", 0}, {"y", 1}, {"z", 2},
+                                                  {"position", kAllComponents}};
+    for (const auto& [axis, component] : sigmas) {
+      if (name == std::string("sigma_") + axis) {
+        column->kind = ColumnKind::kSigmaPosition;
+        column->quantity = Quantity::kLength;
+        column->component = component;
+        return true;
+      }
+      const std::string rotation_axis =
+          component == kAllComponents ? std::string("orientation") : std::string("r") + axis;
+      if (name == "sigma_" + rotation_axis) {
+        column->kind = ColumnKind::kSigmaOrientation;
+        column->quantity = Quantity::kAngle;
+        column->component = component;
+        return true;
+      }
+    }
+    if (name == "instrument" || name == "target") {
+      column->kind = name == "target" ? ColumnKind::kTarget : ColumnKind::kInstrument;
+      column->quantity = Quantity::kText;
+      return true;
     }
     return false;
   }
 
+  /// What a column with a unit holds, for messages ("joint j1 is revolute").
+  std::string quantityPhrase(const Column& column) const {
+    switch (column.kind) {
+      case ColumnKind::kJoint:
+        return fmt::format("joint {} is {}", model_.joints[static_cast<size_t>(column.joint)].name,
+                           column.quantity == Quantity::kAngle ? "revolute" : "prismatic");
+      case ColumnKind::kX:
+      case ColumnKind::kY:
+      case ColumnKind::kZ:
+        return column.base + " is a position";
+      case ColumnKind::kOrientation:
+        return column.base + " is an angle";
+      case ColumnKind::kSigmaPosition:
+        return column.base + " is a standard deviation of a position";
+      case ColumnKind::kSigmaOrientation:
+        return column.base + " is a standard deviation of an angle";
+      default:
+        return column.base + " is a number";
+    }
+  }
+
   /// The column a header field names, with its unit settled from the suffix and the options.
-  Column resolveColumn(const std::string& header, int line) const {
+  Column resolveColumn(const std::string& header, const std::string& name, int line) const {
     Column column;
     column.header = header;
-    if (header == "pose") return column;
+    column.name = name;
+    column.base = name;
+    if (name == "pose") return column;
     std::string unit;
-    if (!resolveName(header, &column)) {
-      const size_t underscore = header.rfind('_');
-      if (underscore == std::string::npos || !resolveName(header.substr(0, underscore), &column)) {
-        fail(line, fmt::format("unknown column '{}'; {}", header, expectedColumns()));
+    if (!resolveName(name, &column)) {
+      const size_t underscore = name.rfind('_');
+      if (underscore == std::string::npos || !resolveName(name.substr(0, underscore), &column) ||
+          column.quantity == Quantity::kText) {
+        fail(line, fmt::format("unknown column {}; {}", display(column), expectedColumns()));
       }
-      unit = header.substr(underscore + 1);
+      unit = name.substr(underscore + 1);
+      column.base = name.substr(0, underscore);
     }
-    column.angle = column.kind == ColumnKind::kJoint && revolute(column.joint);
-    const std::string quantity =
-        column.kind == ColumnKind::kJoint
-            ? fmt::format("joint {} is {}", model_.joints[static_cast<size_t>(column.joint)].name,
-                          column.angle ? "revolute" : "prismatic")
-            : column.header.substr(0, 1) + " is a position";
-    const std::string base = header.substr(0, header.size() - (unit.empty() ? 0 : unit.size() + 1));
-    const std::string suffixes = column.angle ? "_deg or _rad" : "_mm or _m";
+    if (column.quantity == Quantity::kText) return column;
+    const std::string& base = column.base;
+    if (column.quantity == Quantity::kUnitless) {
+      if (!unit.empty()) {
+        fail(line, fmt::format("column {}: '{}' is not a unit for it; {} is a number without "
+                               "unit, so expected {}",
+                               display(column), unit, base, base));
+      }
+      return column;
+    }
+    const bool angle = column.quantity == Quantity::kAngle;
     if (!unit.empty()) {
-      const bool known =
-          column.angle ? parseAngleUnit(unit).has_value() : parseLengthUnit(unit).has_value();
+      const bool known = angle ? parseAngleUnit(unit).has_value() : parseLengthUnit(unit).has_value();
       if (!known) {
         fail(line,
-             fmt::format("column '{}': '{}' is not a unit for it; {}, so expected {}{} or {}{}",
-                         header, unit, quantity, base, column.angle ? "_deg" : "_mm", base,
-                         column.angle ? "_rad" : "_m"));
+             fmt::format("column {}: '{}' is not a unit for it; {}, so expected {}{} or {}{}",
+                         display(column), unit, quantityPhrase(column), base,
+                         angle ? "_deg" : "_mm", base, angle ? "_rad" : "_m"));
       }
     }
     const std::optional<std::string> option =
-        column.angle
-            ? (units_.angle ? std::optional<std::string>(unitName(*units_.angle)) : std::nullopt)
-            : (units_.length ? std::optional<std::string>(unitName(*units_.length)) : std::nullopt);
+        angle ? (options_.angle ? std::optional<std::string>(unitName(*options_.angle))
+                                : std::nullopt)
+              : (options_.length ? std::optional<std::string>(unitName(*options_.length))
+                                 : std::nullopt);
     if (!unit.empty() && option && *option != unit) {
-      fail(line, fmt::format("column '{}': contradictory units: the header says {} but the {} "
+      fail(line, fmt::format("column {}: contradictory units: the header says {} but the {} "
                              "unit given as an option is {} (--{}-unit {})",
-                             header, unit, column.angle ? "angle" : "length", *option,
-                             column.angle ? "angle" : "length", *option));
+                             display(column), unit, angle ? "angle" : "length", *option,
+                             angle ? "angle" : "length", *option));
     }
     if (unit.empty() && !option) {
       fail(line,
-           fmt::format("column '{}' states no unit; name it {}{} or {}{}, or give the {} unit "
+           fmt::format("column {} states no unit; name it {}{} or {}{}, or give the {} unit "
                        "of columns without a suffix as an option (--{}-unit {})",
-                       header, base, column.angle ? "_deg" : "_mm", base,
-                       column.angle ? "_rad" : "_m", column.angle ? "angle" : "length",
-                       column.angle ? "angle" : "length", column.angle ? "deg|rad" : "mm|m"));
+                       display(column), base, angle ? "_deg" : "_mm", base, angle ? "_rad" : "_m",
+                       angle ? "angle" : "length", angle ? "angle" : "length",
+                       angle ? "deg|rad" : "mm|m"));
     }
     column.unit = unit.empty() ? *option : unit;
-    column.internal_per_unit = column.angle ? radiansPer(*parseAngleUnit(column.unit))
-                                            : millimetresPer(*parseLengthUnit(column.unit));
+    column.internal_per_unit = angle ? radiansPer(*parseAngleUnit(column.unit))
+                                     : millimetresPer(*parseLengthUnit(column.unit));
     return column;
   }
 
-  static std::string target(const Column& column, const KinematicModel& model) {
+  /// Settles the convention of an orientation column against the stated one and the earlier
+  /// orientation columns.
+  void settleConvention(Column* column, int line) {
+    if (column->family == OrientationFamily::kRxRyRz) {
+      if (!stated_) {
+        fail(line,
+             fmt::format("column {}: rx, ry, rz may be roll, pitch, yaw or a rotation vector "
+                         "(angle times axis), and the file does not say which; state it with a "
+                         "line '# orientation: rpy' or '# orientation: axis-angle' before the "
+                         "header, or with the orientation option (rpy or axis-angle)",
+                         display(*column)));
+      }
+      if (*stated_ != OrientationConvention::kRollPitchYaw &&
+          *stated_ != OrientationConvention::kAxisAngle) {
+        fail(line, fmt::format("column {}: the orientation convention is {} ({}), which has no "
+                               "column {}; expected {}",
+                               display(*column), conventionName(*stated_), stated_by_,
+                               column->base, joinQuoted(componentNames(*stated_))));
+      }
+      column->convention = *stated_;
+    } else {
+      column->convention = column->family == OrientationFamily::kQuaternion
+                               ? OrientationConvention::kQuaternion
+                           : column->family == OrientationFamily::kMatrix
+                               ? OrientationConvention::kMatrix
+                               : OrientationConvention::kRollPitchYaw;
+      if (stated_ && *stated_ != column->convention) {
+        fail(line, fmt::format("column {} belongs to the {} convention, but the orientation "
+                               "convention is {} ({}); expected {}",
+                               display(*column), conventionName(column->convention),
+                               conventionName(*stated_), stated_by_,
+                               joinQuoted(componentNames(*stated_))));
+      }
+    }
+    for (const Column& earlier : columns_) {
+      if (earlier.kind == ColumnKind::kOrientation && earlier.convention != column->convention) {
+        fail(line, fmt::format("columns {} and {} belong to two orientation conventions ({} and "
+                               "{}); a file states its orientation in one",
+                               display(earlier), display(*column),
+                               conventionName(earlier.convention),
+                               conventionName(column->convention)));
+      }
+    }
+  }
+
+  /// What a column holds, for messages ("joint j2", "the standard deviation of x").
+  std::string describe(const Column& column) const {
+    static const char* const axes[] = {"x", "y", "z"};
     switch (column.kind) {
       case ColumnKind::kPose:
         return "the pose label";
       case ColumnKind::kJoint:
-        return "joint " + model.joints[static_cast<size_t>(column.joint)].name;
+        return "joint " + model_.joints[static_cast<size_t>(column.joint)].name;
       case ColumnKind::kX:
         return "x";
       case ColumnKind::kY:
         return "y";
       case ColumnKind::kZ:
         return "z";
+      case ColumnKind::kOrientation:
+        return componentNames(column.convention)[static_cast<size_t>(column.component)];
+      case ColumnKind::kSigmaPosition:
+        return column.component == kAllComponents
+                   ? std::string("the standard deviations of x, y and z")
+                   : std::string("the standard deviation of ") + axes[column.component];
+      case ColumnKind::kSigmaOrientation:
+        return column.component == kAllComponents
+                   ? std::string("the standard deviations of the orientation")
+                   : std::string("the standard deviation of the orientation about ") +
+                         axes[column.component];
+      case ColumnKind::kInstrument:
+        return "the instrument";
+      case ColumnKind::kTarget:
+        return "the target";
     }
     return "";
   }
 
+  static bool overlap(const Column& a, const Column& b) {
+    if (a.kind != b.kind) return false;
+    switch (a.kind) {
+      case ColumnKind::kJoint:
+        return a.joint == b.joint;
+      case ColumnKind::kOrientation:
+        return a.convention == b.convention && a.component == b.component;
+      case ColumnKind::kSigmaPosition:
+      case ColumnKind::kSigmaOrientation:
+        return a.component == b.component || a.component == kAllComponents ||
+               b.component == kAllComponents;
+      default:
+        return true;
+    }
+  }
+
   void parseHeader(const Line& line) {
     const std::vector<std::string> fields = splitFields(line.text);
+    const std::vector<std::string> names =
+        renamedHeader(fields, options_.rename, source_, line.number);
     for (size_t i = 0; i < fields.size(); ++i) {
       if (fields[i].empty()) {
         fail(line.number,
              fmt::format("column {} of the header has no name; {}", i + 1, expectedColumns()));
       }
-      const Column column = resolveColumn(fields[i], line.number);
+      Column column = resolveColumn(fields[i], names[i], line.number);
+      if (column.kind == ColumnKind::kOrientation) settleConvention(&column, line.number);
       for (const Column& earlier : columns_) {
-        const bool same = earlier.kind == column.kind && earlier.joint == column.joint;
-        if (!same) continue;
+        if (!overlap(earlier, column)) continue;
         if (earlier.header == column.header) {
           fail(line.number, fmt::format("duplicate column '{}'", column.header));
         }
-        fail(line.number, fmt::format("column '{}' duplicates column '{}' (both are {})",
-                                      column.header, earlier.header, target(column, model_)));
+        const bool sigma = column.kind == ColumnKind::kSigmaPosition ||
+                           column.kind == ColumnKind::kSigmaOrientation;
+        const Column& specific =
+            sigma && column.component == kAllComponents ? earlier : column;
+        fail(line.number, fmt::format("column {} duplicates column {} (both are {})",
+                                      display(column), display(earlier), describe(specific)));
       }
+      if (column.kind == ColumnKind::kOrientation) convention_ = column.convention;
       columns_.push_back(column);
     }
     std::vector<std::string> missing;
@@ -296,6 +751,9 @@ class CsvParser {
       for (size_t i = 0; i < missing.size(); ++i) list += (i > 0 ? ", " : "") + missing[i];
       fail(line.number, fmt::format("missing column{} {}", missing.size() > 1 ? "s" : "", list));
     }
+    checkOrientationColumns(line.number);
+    checkSigmaColumns(ColumnKind::kSigmaPosition, line.number);
+    checkSigmaColumns(ColumnKind::kSigmaOrientation, line.number);
   }
 
   bool hasColumn(ColumnKind kind, int joint) const {
@@ -305,59 +763,243 @@ class CsvParser {
     return false;
   }
 
+  const Column* findColumn(ColumnKind kind) const {
+    for (const Column& column : columns_) {
+      if (column.kind == kind) return &column;
+    }
+    return nullptr;
+  }
+
+  static std::string missingList(const std::vector<std::string>& missing) {
+    std::string list;
+    for (size_t i = 0; i < missing.size(); ++i) list += (i > 0 ? ", " : "") + missing[i];
+    return fmt::format("missing column{} {}", missing.size() > 1 ? "s" : "", list);
+  }
+
+  /// Every component of the convention, or no orientation column at all.
+  void checkOrientationColumns(int header_line) const {
+    if (!convention_) {
+      if (stated_) {
+        warn(stated_line_ > 0 ? stated_line_ : header_line,
+             fmt::format("the orientation convention is {} ({}), but the file has no "
+                         "orientation columns; the measurements are read as positions only",
+                         conventionName(*stated_), stated_by_));
+      }
+      return;
+    }
+    std::vector<std::string> names = componentNames(*convention_);
+    bool spelled_rx = false;
+    for (const Column& column : columns_) {
+      spelled_rx = spelled_rx || (column.kind == ColumnKind::kOrientation &&
+                                  column.family == OrientationFamily::kRxRyRz);
+    }
+    if (spelled_rx) names = componentNames(OrientationConvention::kAxisAngle);
+    const bool angles = *convention_ == OrientationConvention::kRollPitchYaw ||
+                        *convention_ == OrientationConvention::kAxisAngle;
+    std::vector<std::string> missing;
+    for (size_t k = 0; k < names.size(); ++k) {
+      bool found = false;
+      for (const Column& column : columns_) {
+        found = found || (column.kind == ColumnKind::kOrientation &&
+                          column.component == static_cast<int>(k));
+      }
+      if (found) continue;
+      missing.push_back(angles ? fmt::format("'{}' ({}_deg or {}_rad)", names[k], names[k],
+                                             names[k])
+                               : "'" + names[k] + "'");
+    }
+    if (missing.empty()) return;
+    std::string all;
+    for (size_t k = 0; k < names.size(); ++k) all += (k > 0 ? ", " : "") + names[k];
+    fail(header_line, fmt::format("{} of the {} orientation ({}); a file gives every component "
+                                  "of the orientation or none",
+                                  missingList(missing), conventionName(*convention_), all));
+  }
+
+  /// Standard deviations of all three components, or of none (or one column for the three).
+  void checkSigmaColumns(ColumnKind kind, int header_line) const {
+    const bool position = kind == ColumnKind::kSigmaPosition;
+    std::array<bool, 3> given = {false, false, false};
+    bool any = false;
+    for (const Column& column : columns_) {
+      if (column.kind != kind) continue;
+      if (!position && !convention_) {
+        fail(header_line,
+             fmt::format("column {} is {}, but the file has no orientation columns",
+                         display(column), describe(column)));
+      }
+      any = true;
+      if (column.component == kAllComponents) return;
+      given[static_cast<size_t>(column.component)] = true;
+    }
+    if (!any) return;
+    std::vector<std::string> missing;
+    static const char* const axes[] = {"x", "y", "z"};
+    for (size_t k = 0; k < 3; ++k) {
+      if (given[k]) continue;
+      const std::string name = std::string(position ? "sigma_" : "sigma_r") + axes[k];
+      missing.push_back(fmt::format("'{}' ({}_{} or {}_{})", name, name, position ? "mm" : "deg",
+                                    name, position ? "m" : "rad"));
+    }
+    if (missing.empty()) return;
+    fail(header_line,
+         fmt::format("{}: a file gives the standard deviations {} for all three axes or for none "
+                     "(or one column for the three: {})",
+                     missingList(missing), position ? "of x, y, z" : "of the orientation",
+                     position ? "sigma_position" : "sigma_orientation"));
+  }
+
+  /// Index in model.targets of a `target` field; -1 (the model's TCP) when empty.
+  int resolveTarget(const Column& column, const std::string& name, int line) const {
+    if (name.empty()) return -1;
+    const int index = findTarget(model_, name);
+    if (index >= 0) return index;
+    if (model_.targets.empty()) {
+      fail(line, fmt::format("column {}: the model '{}' has no target '{}': it has no targets "
+                             "besides its TCP; add the file's targets to the model first",
+                             display(column), model_.name, name));
+    }
+    fail(line, fmt::format("column {}: the model '{}' has no target '{}'; its targets are {}",
+                           display(column), model_.name, name, joinQuoted(model_.targets)));
+  }
+
   Measurement parseRow(const Line& line) {
     const std::vector<std::string> fields = splitFields(line.text);
     if (fields.size() != columns_.size()) {
-      fail(line.number, fmt::format("the row has {} fields, the header has {} columns",
-                                    fields.size(), columns_.size()));
+      fail(line.number, rowFieldCountMessage(fields.size(), columns_.size()));
     }
     Measurement m;
     m.q = Eigen::VectorXd::Zero(jointCount(model_));
     m.p_world_tcp_mm = Eigen::Vector3d::Zero();
     m.source_line = line.number;
+    std::array<double, 9> orientation{};
+    std::array<double, 3> sigma_position{};
+    std::array<double, 3> sigma_orientation{};
+    bool has_sigma_position = false;
+    bool has_sigma_orientation = false;
+    std::string instrument;
+    std::string target;
     for (size_t i = 0; i < fields.size(); ++i) {
       const Column& column = columns_[i];
-      if (column.kind == ColumnKind::kPose) continue;
       const std::string& field = fields[i];
+      if (column.kind == ColumnKind::kPose) continue;
+      if (column.kind == ColumnKind::kInstrument) {
+        instrument = field;
+        continue;
+      }
+      if (column.kind == ColumnKind::kTarget) {
+        target = field;
+        m.target = resolveTarget(column, field, line.number);
+        continue;
+      }
       double value = 0.0;
-      if (field.empty())
-        fail(line.number, fmt::format("column '{}' is empty; expected a number", column.header));
+      if (field.empty()) {
+        fail(line.number,
+             fmt::format("column {} is empty; expected a number{}", display(column),
+                         column.kind == ColumnKind::kOrientation
+                             ? " (a file has an orientation on every row or on none)"
+                             : ""));
+      }
       if (!detail::parseDecimal(field, &value)) {
-        fail(line.number, fmt::format("column '{}': '{}' is not a number", column.header, field));
+        fail(line.number, fmt::format("column {}: '{}' is not a number", display(column), field));
       }
       if (!std::isfinite(value)) {
         fail(line.number,
-             fmt::format("column '{}': '{}' is not a finite number", column.header, field));
+             fmt::format("column {}: '{}' is not a finite number", display(column), field));
       }
-      noteMagnitude(column, value);
+      const bool sigma = column.kind == ColumnKind::kSigmaPosition ||
+                         column.kind == ColumnKind::kSigmaOrientation;
+      if (sigma && !(value > 0.0)) {
+        fail(line.number, fmt::format("column {}: '{}' is not a standard deviation; expected a "
+                                      "number greater than 0",
+                                      display(column), field));
+      }
       const double internal = value * column.internal_per_unit;
       switch (column.kind) {
         case ColumnKind::kJoint:
+          noteMagnitude(column, value);
           m.q[column.joint] = internal;
           checkLimit(column, value, internal, line.number);
           break;
         case ColumnKind::kX:
+          noteMagnitude(column, value);
           m.p_world_tcp_mm.x() = internal;
           break;
         case ColumnKind::kY:
+          noteMagnitude(column, value);
           m.p_world_tcp_mm.y() = internal;
           break;
         case ColumnKind::kZ:
+          noteMagnitude(column, value);
           m.p_world_tcp_mm.z() = internal;
           break;
-        case ColumnKind::kPose:
+        case ColumnKind::kOrientation:
+          orientation[static_cast<size_t>(column.component)] = internal;
+          break;
+        case ColumnKind::kSigmaPosition:
+        case ColumnKind::kSigmaOrientation: {
+          std::array<double, 3>& sigmas = column.kind == ColumnKind::kSigmaPosition
+                                              ? sigma_position
+                                              : sigma_orientation;
+          for (int k = 0; k < 3; ++k) {
+            if (column.component == k || column.component == kAllComponents) {
+              sigmas[static_cast<size_t>(k)] = internal;
+            }
+          }
+          (column.kind == ColumnKind::kSigmaPosition ? has_sigma_position
+                                                     : has_sigma_orientation) = true;
+          break;
+        }
+        default:
           break;
       }
     }
-    const std::vector<double> key(m.q.data(), m.q.data() + m.q.size());
-    const auto earlier = pose_lines_.find(key);
-    if (earlier != pose_lines_.end()) {
-      warn(line.number, fmt::format("duplicate pose: lines {} and {} have the same joint values",
-                                    earlier->second, line.number));
-    } else {
-      pose_lines_.emplace(key, line.number);
+    if (convention_) {
+      const std::string problem = rotationFromValues(*convention_, orientation, &m.R_world_tcp);
+      if (!problem.empty()) fail(line.number, problem);
+      m.has_orientation = true;
     }
+    m.sigma_position_mm = Eigen::Vector3d::Constant(options_.sigma_position_mm);
+    m.sigma_orientation_rad = Eigen::Vector3d::Constant(options_.sigma_orientation_rad);
+    if (!instrument.empty()) {
+      instruments_seen_.insert(instrument);
+      const auto found = options_.instruments.find(instrument);
+      if (found != options_.instruments.end()) {
+        m.sigma_position_mm = Eigen::Vector3d::Constant(found->second.position_mm);
+        m.sigma_orientation_rad = Eigen::Vector3d::Constant(found->second.orientation_rad);
+      }
+    }
+    if (has_sigma_position) {
+      m.sigma_position_mm = Eigen::Vector3d(sigma_position[0], sigma_position[1], sigma_position[2]);
+    }
+    if (has_sigma_orientation) {
+      m.sigma_orientation_rad =
+          Eigen::Vector3d(sigma_orientation[0], sigma_orientation[1], sigma_orientation[2]);
+    }
+    warnAboutDuplicatePose(m, target, instrument, line.number);
     return m;
+  }
+
+  void warnAboutDuplicatePose(const Measurement& m, const std::string& target,
+                              const std::string& instrument, int line) {
+    const bool has_target = findColumn(ColumnKind::kTarget) != nullptr;
+    const bool has_instrument = findColumn(ColumnKind::kInstrument) != nullptr;
+    PoseKey key{std::vector<double>(m.q.data(), m.q.data() + m.q.size()), target, instrument};
+    const auto earlier = pose_lines_.find(key);
+    if (earlier == pose_lines_.end()) {
+      pose_lines_.emplace(std::move(key), line);
+      return;
+    }
+    std::string same;
+    if (has_target) {
+      same += target.empty() ? std::string(" and the model's TCP") : " and target '" + target + "'";
+    }
+    if (has_instrument) {
+      same += instrument.empty() ? std::string(" and no instrument")
+                                 : " and instrument '" + instrument + "'";
+    }
+    warn(line, fmt::format("duplicate pose: lines {} and {} have the same joint values{}",
+                           earlier->second, line, same));
   }
 
   void checkLimit(const Column& column, double value, double internal, int line) const {
@@ -372,9 +1014,10 @@ class CsvParser {
                            limit(joint.upper), column.unit));
   }
 
-  /// Largest magnitudes seen, per kind of column and unit, for the unit plausibility warnings.
+  /// Largest magnitudes seen, per kind of column and unit, for the unit plausibility warnings
+  /// (joint and position columns).
   void noteMagnitude(const Column& column, double value) {
-    const std::string key = (column.angle                        ? "angle_"
+    const std::string key = (column.quantity == Quantity::kAngle ? "angle_"
                              : column.kind == ColumnKind::kJoint ? "travel_"
                                                                  : "position_") +
                             column.unit;
@@ -419,16 +1062,58 @@ class CsvParser {
     }
   }
 
+  void warnAboutUnusedInstruments() const {
+    const bool has_column = findColumn(ColumnKind::kInstrument) != nullptr;
+    for (const auto& entry : options_.instruments) {
+      if (instruments_seen_.count(entry.first) > 0) continue;
+      warn(0, fmt::format("instrument '{}' is given in the options but occurs in no row of the "
+                          "file{}",
+                          entry.first, has_column ? "" : " (the file has no instrument column)"));
+    }
+  }
+
+  /// Joint values, target and instrument: what makes two rows the same measurement.
+  using PoseKey = std::tuple<std::vector<double>, std::string, std::string>;
+
   std::string source_;
   const KinematicModel& model_;
-  CsvUnits units_;
+  CsvOptions options_;
   std::vector<InputWarning>* warnings_;
+  std::optional<OrientationConvention> stated_;  ///< by option or `# orientation:` line
+  std::string stated_by_;                        ///< "stated on line 2", "given as an option"
+  int stated_line_ = 0;                          ///< the `# orientation:` line, if any
+  std::optional<OrientationConvention> convention_;  ///< of the orientation columns, if any
   std::vector<Column> columns_;
-  std::map<std::vector<double>, int> pose_lines_;  ///< joint values -> first line with them
+  std::map<PoseKey, int> pose_lines_;  ///< joint values, target, instrument -> first line
   std::map<std::string, double> largest_magnitude_;
+  std::set<std::string> instruments_seen_;
 };
 
 }  // namespace
+
+std::optional<OrientationConvention> parseOrientationConvention(const std::string& text) {
+  const std::string name = lowercase(trim(text));
+  for (const OrientationConvention convention :
+       {OrientationConvention::kRollPitchYaw, OrientationConvention::kQuaternion,
+        OrientationConvention::kAxisAngle, OrientationConvention::kMatrix}) {
+    if (name == conventionName(convention)) return convention;
+  }
+  return std::nullopt;
+}
+
+std::string conventionName(OrientationConvention convention) {
+  switch (convention) {
+    case OrientationConvention::kRollPitchYaw:
+      return "rpy";
+    case OrientationConvention::kQuaternion:
+      return "quaternion";
+    case OrientationConvention::kAxisAngle:
+      return "axis-angle";
+    case OrientationConvention::kMatrix:
+      return "matrix";
+  }
+  return "";
+}
 
 std::string InputWarning::format() const {
   if (file.empty()) return "warning: " + message;
@@ -437,22 +1122,108 @@ std::string InputWarning::format() const {
 }
 
 MeasurementSet parseMeasurementCsv(const std::string& text, const std::string& source_name,
-                                   const KinematicModel& model, const CsvUnits& units,
+                                   const KinematicModel& model, const CsvOptions& options,
                                    std::vector<InputWarning>* warnings) {
-  return CsvParser(source_name, model, units, warnings).parse(text);
+  return CsvParser(source_name, model, options, warnings).parse(text);
 }
 
 MeasurementSet readMeasurementCsv(const std::string& path, const KinematicModel& model,
-                                  const CsvUnits& units, std::vector<InputWarning>* warnings) {
-  return parseMeasurementCsv(readFile(path), path, model, units, warnings);
+                                  const CsvOptions& options, std::vector<InputWarning>* warnings) {
+  return parseMeasurementCsv(readFile(path), path, model, options, warnings);
 }
 
+std::vector<std::string> parseTargetNames(const std::string& text, const std::string& source_name,
+                                          const CsvOptions& options) {
+  const std::vector<Line> lines = contentLines(allLines(text));
+  if (lines.empty()) {
+    throw InputError(source_name, 1,
+                     "the file has no header line; expected a header naming the columns "
+                     "followed by one row per pose");
+  }
+  const std::vector<std::string> header = splitFields(lines.front().text);
+  const std::vector<std::string> names =
+      renamedHeader(header, options.rename, source_name, lines.front().number);
+  const auto column = std::find(names.begin(), names.end(), "target");
+  std::vector<std::string> targets;
+  if (column == names.end()) return targets;
+  const size_t index = static_cast<size_t>(column - names.begin());
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> fields = splitFields(lines[i].text);
+    if (fields.size() != header.size()) {
+      throw InputError(source_name, lines[i].number,
+                       rowFieldCountMessage(fields.size(), header.size()));
+    }
+    const std::string& name = fields[index];
+    if (!name.empty() && std::find(targets.begin(), targets.end(), name) == targets.end()) {
+      targets.push_back(name);
+    }
+  }
+  return targets;
+}
+
+std::vector<std::string> readTargetNames(const std::string& path, const CsvOptions& options) {
+  return parseTargetNames(readFile(path), path, options);
+}
+
+namespace {
+
+/// Which standard deviation columns a written file needs for one kind of component.
+enum class SigmaColumns { kNone, kOne, kThree };
+
+SigmaColumns sigmaColumns(const MeasurementSet& data, bool position) {
+  const double fallback = position ? kDefaultSigmaPosition_mm : kDefaultSigmaOrientation_rad;
+  bool differs = false;
+  bool uniform = true;
+  for (const Measurement& m : data.measurements) {
+    const Eigen::Vector3d& s = position ? m.sigma_position_mm : m.sigma_orientation_rad;
+    differs = differs || (s.array() != fallback).any();
+    uniform = uniform && s.x() == s.y() && s.y() == s.z();
+  }
+  if (!differs) return SigmaColumns::kNone;
+  return uniform ? SigmaColumns::kOne : SigmaColumns::kThree;
+}
+
+void appendSigma(std::string* out, const Eigen::Vector3d& sigma, SigmaColumns columns) {
+  if (columns == SigmaColumns::kNone) return;
+  const int count = columns == SigmaColumns::kOne ? 1 : 3;
+  for (int k = 0; k < count; ++k) *out += "," + detail::formatDecimal(sigma[k]);
+}
+
+}  // namespace
+
 std::string measurementsToCsv(const MeasurementSet& data, const KinematicModel& model) {
+  const bool orientation = hasOrientation(data);
+  const int targets = static_cast<int>(model.targets.size());
+  for (int i = 0; i < data.size(); ++i) {
+    const Measurement& m = data.measurements[static_cast<size_t>(i)];
+    if (orientation && !m.has_orientation) {
+      throw InputError(fmt::format(
+          "measurementsToCsv: measurement {} has no orientation but others have; a file has an "
+          "orientation on every row or on none",
+          i + 1));
+    }
+    if (m.target < -1 || m.target >= targets) {
+      throw InputError(fmt::format(
+          "measurementsToCsv: measurement {} is of target {}, the model '{}' has {} target{}",
+          i + 1, m.target, model.name, targets, targets == 1 ? "" : "s"));
+    }
+  }
+  const SigmaColumns sigma_position = sigmaColumns(data, true);
+  const SigmaColumns sigma_orientation =
+      orientation ? sigmaColumns(data, false) : SigmaColumns::kNone;
+
   std::string out = "# kincal measurements\npose";
   for (const Joint& joint : model.joints) {
     out += "," + joint.name + (joint.type == JointType::kRevolute ? "_deg" : "_mm");
   }
-  out += ",x_mm,y_mm,z_mm\n";
+  out += ",x_mm,y_mm,z_mm";
+  if (orientation) out += ",qw,qx,qy,qz";
+  if (sigma_position == SigmaColumns::kOne) out += ",sigma_position_mm";
+  if (sigma_position == SigmaColumns::kThree) out += ",sigma_x_mm,sigma_y_mm,sigma_z_mm";
+  if (sigma_orientation == SigmaColumns::kOne) out += ",sigma_orientation_rad";
+  if (sigma_orientation == SigmaColumns::kThree) out += ",sigma_rx_rad,sigma_ry_rad,sigma_rz_rad";
+  if (targets > 0) out += ",target";
+  out += "\n";
   for (int i = 0; i < data.size(); ++i) {
     const Measurement& m = data.measurements[static_cast<size_t>(i)];
     if (m.q.size() != jointCount(model)) {
@@ -467,6 +1238,18 @@ std::string measurementsToCsv(const MeasurementSet& data, const KinematicModel& 
       out += "," + detail::formatInUnit(m.q[j], revolute ? kDegToRad : 1.0);
     }
     for (int k = 0; k < 3; ++k) out += "," + detail::formatDecimal(m.p_world_tcp_mm[k]);
+    if (orientation) {
+      Eigen::Quaterniond q(m.R_world_tcp);
+      q.normalize();
+      if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+      for (const double c : {q.w(), q.x(), q.y(), q.z()}) out += "," + detail::formatDecimal(c);
+    }
+    appendSigma(&out, m.sigma_position_mm, sigma_position);
+    appendSigma(&out, m.sigma_orientation_rad, sigma_orientation);
+    if (targets > 0) {
+      out += "," + (m.target < 0 ? std::string()
+                                 : csvField(model.targets[static_cast<size_t>(m.target)]));
+    }
     out += "\n";
   }
   return out;
