@@ -96,6 +96,7 @@ add_library(kincal
   src/io/parameter_table.cpp
   src/io/program_csv.cpp
   src/io/gnuplot_figure.cpp
+  src/io/calibration_report.cpp
   ${KINCAL_BUILTIN_CPP}
 )
 add_library(kincal::kincal ALIAS kincal)

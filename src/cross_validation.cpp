@@ -1,5 +1,8 @@
 #include "kincal/cross_validation.hpp"
 
+#include "kincal/calibration_pipeline.hpp"
+#include "kincal/units.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -41,18 +44,32 @@ std::vector<int> complementOf(const std::vector<int>& held_out, int count) {
   return rest;
 }
 
-// Error norms of `fitted` on the poses `indices`; false when a prediction is not finite.
+// Error norms of `fitted` on the poses `indices`, and orientation errors (deg, NaN where not
+// measured); false when a prediction is not finite.
 bool errorNorms(const MeasurementSet& data, const std::vector<int>& indices,
                 const FittedModel& fitted, const PredictFunction& predict,
-                std::vector<Eigen::Vector3d>* residuals, std::vector<double>* norms) {
+                std::vector<Eigen::Vector3d>* residuals, std::vector<double>* norms,
+                std::vector<double>* orientation_deg = nullptr) {
   for (int i : indices) {
     const Measurement& m = data.measurements[static_cast<size_t>(i)];
-    const Eigen::Vector3d r = m.p_world_tcp_mm - predict(fitted, m.q);
-    if (!r.allFinite()) return false;
+    const Eigen::Isometry3d T = predict(fitted, m);
+    const Eigen::Vector3d r = m.p_world_tcp_mm - T.translation();
+    if (!r.allFinite() || !T.linear().allFinite()) return false;
     if (residuals != nullptr) residuals->push_back(r);
     norms->push_back(r.norm());
+    if (orientation_deg != nullptr) {
+      orientation_deg->push_back(
+          m.has_orientation ? orientationError(m.R_world_tcp, T.linear()).norm() * kRadToDeg
+                            : std::numeric_limits<double>::quiet_NaN());
+    }
   }
   return true;
+}
+
+AngularErrorStatistics angularStatistics(const std::vector<double>& degrees) {
+  MeasurementErrors errors;
+  errors.orientation_deg = degrees;
+  return orientationStatistics(errors);
 }
 
 void appendStatistics(std::ostringstream& out, const char* label, const ErrorStatistics& s) {
@@ -110,8 +127,8 @@ void CrossValidationOptions::validate() const {
   }
 }
 
-Eigen::Vector3d predictTcpPosition(const FittedModel& fitted, const Eigen::VectorXd& q) {
-  return forwardKinematics(fitted.model, q, fitted.error).translation();
+Eigen::Isometry3d predictTargetPose(const FittedModel& fitted, const Measurement& m) {
+  return forwardKinematics(fitted.model, m.q, fitted.error, m.target);
 }
 
 std::vector<std::vector<int>> crossValidationFolds(int pose_count,
@@ -163,7 +180,7 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
                                     const PredictFunction& predict,
                                     const std::optional<FittedModel>& before) {
   if (!fit) throw InputError("cross-validation: no fit function given");
-  const PredictFunction predictor = predict ? predict : PredictFunction(predictTcpPosition);
+  const PredictFunction predictor = predict ? predict : PredictFunction(predictTargetPose);
   CrossValidationResult result;
   result.scheme = options.scheme;
   result.pose_count = data.size();
@@ -180,14 +197,15 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
     const FittedModel fitted = fit(subset(data, fold.training));
     fold.message = fitted.message;
     fold.ok = fitted.ok;
-    std::vector<double> train, held;
+    std::vector<double> train, held, held_orientation;
     std::vector<Eigen::Vector3d> residuals;
     if (fold.ok && !errorNorms(data, fold.training, fitted, predictor, nullptr, &train)) {
       fold.ok = false;
       fold.message += (fold.message.empty() ? "" : "; ") +
                       std::string("the fitted model predicts non-finite positions");
     }
-    if (fold.ok && !errorNorms(data, fold.held_out, fitted, predictor, &residuals, &held)) {
+    if (fold.ok && !errorNorms(data, fold.held_out, fitted, predictor, &residuals, &held,
+                               &held_orientation)) {
       fold.ok = false;
       fold.message += (fold.message.empty() ? "" : "; ") +
                       std::string("the fitted model predicts non-finite positions");
@@ -209,9 +227,16 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
       pose.source_line = m.source_line;
       pose.residual_mm = residuals[h];
       pose.error_mm = held[h];
+      pose.orientation_error_deg = held_orientation[h];
       pose.before_mm = std::numeric_limits<double>::quiet_NaN();
+      pose.before_orientation_deg = std::numeric_limits<double>::quiet_NaN();
       if (before) {
-        pose.before_mm = (m.p_world_tcp_mm - predictor(*before, m.q)).norm();
+        const Eigen::Isometry3d T = predictor(*before, m);
+        pose.before_mm = (m.p_world_tcp_mm - T.translation()).norm();
+        if (m.has_orientation) {
+          pose.before_orientation_deg =
+              orientationError(m.R_world_tcp, T.linear()).norm() * kRadToDeg;
+        }
       }
       result.poses.push_back(pose);
     }
@@ -219,10 +244,15 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
   }
   std::sort(result.poses.begin(), result.poses.end(),
             [](const HeldOutPose& a, const HeldOutPose& b) { return a.pose < b.pose; });
+  std::vector<double> orientation_after, orientation_before;
   for (const HeldOutPose& pose : result.poses) {
     held_out_norms.push_back(pose.error_mm);
     if (before) before_norms.push_back(pose.before_mm);
+    orientation_after.push_back(pose.orientation_error_deg);
+    orientation_before.push_back(pose.before_orientation_deg);
   }
+  result.orientation_after = angularStatistics(orientation_after);
+  result.orientation_before = angularStatistics(orientation_before);
   result.after = statisticsOf(held_out_norms);
   result.training = statisticsOf(training_norms);
   if (before) result.before = statisticsOf(before_norms);
@@ -278,16 +308,16 @@ FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<in
     FittedModel fitted;
     fitted.model = model;
     fitted.error = start;
-    const Eigen::MatrixXd J =
-        identificationJacobian(model, configurations(training), start, Rows::kPosition);
-    const IdentifiabilityResult analysis =
-        analyzeIdentifiability(model, J, candidates, identifiability);
+    CalibrationRunOptions options;
+    options.analysis = identifiability;
+    options.solver = solver;
+    const CalibrationRun run = runCalibration(model, training, candidates, options, start);
+    const IdentifiabilityResult& analysis = run.analysis;
     if (analysis.identifiable.empty()) {
       fitted.message = "no identifiable parameters: " + analysis.message;
       return fitted;
     }
-    const CalibrationResult calibration =
-        calibrate(model, training, analysis.identifiable, solver, start);
+    const CalibrationResult& calibration = run.result;
     fitted.ok = calibration.usable();
     fitted.message = statusName(calibration.status) + " after " +
                      std::to_string(calibration.iterations) + " iterations, " +
@@ -310,6 +340,11 @@ nlohmann::json toJson(const CrossValidationResult& result) {
   out["before"] = result.has_before ? toJson(result.before) : nlohmann::json(nullptr);
   out["after"] = toJson(result.after);
   out["training"] = toJson(result.training);
+  if (result.orientation_after.count > 0) {
+    out["orientation_after_deg"] = toJson(result.orientation_after);
+    out["orientation_before_deg"] =
+        result.has_before ? toJson(result.orientation_before) : nlohmann::json(nullptr);
+  }
   nlohmann::json folds = nlohmann::json::array();
   for (const FoldResult& f : result.folds) {
     nlohmann::json fold = {{"fold", f.fold},
@@ -329,7 +364,9 @@ nlohmann::json toJson(const CrossValidationResult& result) {
                      {"source_line", p.source_line},
                      {"residual_mm", {p.residual_mm.x(), p.residual_mm.y(), p.residual_mm.z()}},
                      {"error_mm", finiteOrNull(p.error_mm)},
-                     {"before_mm", finiteOrNull(p.before_mm)}});
+                     {"before_mm", finiteOrNull(p.before_mm)},
+                     {"orientation_error_deg", finiteOrNull(p.orientation_error_deg)},
+                     {"before_orientation_deg", finiteOrNull(p.before_orientation_deg)}});
   }
   out["poses"] = poses;
   return out;
@@ -338,11 +375,16 @@ nlohmann::json toJson(const CrossValidationResult& result) {
 std::string heldOutPosesCsv(const CrossValidationResult& result) {
   std::ostringstream out;
   out.precision(9);
-  out << "pose,fold,source_line,dx_mm,dy_mm,dz_mm,error_mm,before_mm\n";
+  out << "pose,fold,source_line,dx_mm,dy_mm,dz_mm,error_mm,before_mm,orientation_error_deg,"
+         "before_orientation_deg\n";
   for (const HeldOutPose& p : result.poses) {
     out << p.pose << "," << p.fold << "," << p.source_line << "," << p.residual_mm.x() << ","
         << p.residual_mm.y() << "," << p.residual_mm.z() << "," << p.error_mm << ",";
     if (std::isfinite(p.before_mm)) out << p.before_mm;
+    out << ",";
+    if (std::isfinite(p.orientation_error_deg)) out << p.orientation_error_deg;
+    out << ",";
+    if (std::isfinite(p.before_orientation_deg)) out << p.before_orientation_deg;
     out << "\n";
   }
   return out.str();

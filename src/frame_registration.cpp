@@ -9,6 +9,7 @@
 #include "kincal/forward_kinematics.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/json_report.hpp"
+#include "kincal/orientation.hpp"
 
 namespace kincal {
 namespace {
@@ -28,6 +29,16 @@ std::string describeTransform(const KinematicModel& model, int k) {
   if (t.joint >= 0) text += " driven by a joint";
   return text;
 }
+
+// First transform of the tool row (the last three of the common chain).
+int toolRowStart(const KinematicModel& model) {
+  int common = 0;
+  for (const ElementaryTransform& t : model.chain) {
+    if (t.target < 0) ++common;
+  }
+  return common - kToolRowSize;
+}
+
 
 // Checks that transforms [first, first + 3) are `motion` without joint about three different
 // axes; returns what is wrong, or "".
@@ -65,15 +76,14 @@ void requireToolRow(const KinematicModel& model, const std::string& who) {
     throw InputError(who + expected + "; its chain has only " +
                      std::to_string(parameterCount(model)) + " transforms");
   }
-  const std::string wrong =
-      checkTriple(model, parameterCount(model) - kToolRowSize, Motion::kTranslation);
+  const std::string wrong = checkTriple(model, toolRowStart(model), Motion::kTranslation);
   if (!wrong.empty()) throw InputError(who + expected + "; " + wrong);
 }
 
 Eigen::Vector3d toolOffsetOf(const KinematicModel& model) {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  const int n = parameterCount(model);
-  for (int k = n - kToolRowSize; k < n; ++k) {
+  const int first = toolRowStart(model);
+  for (int k = first; k < first + kToolRowSize; ++k) {
     const ElementaryTransform& e = model.chain[static_cast<size_t>(k)];
     t[static_cast<int>(e.axis)] = e.nominal;
   }
@@ -264,8 +274,8 @@ KinematicModel withToolOffset(const KinematicModel& model, const Eigen::Vector3d
   requireToolRow(model, "tool offset");
   if (!tool_offset_mm.allFinite()) throw InputError("tool offset: the offset is not finite");
   KinematicModel out = model;
-  const int n = parameterCount(model);
-  for (int k = n - kToolRowSize; k < n; ++k) {
+  const int first = toolRowStart(model);
+  for (int k = first; k < first + kToolRowSize; ++k) {
     ElementaryTransform& t = out.chain[static_cast<size_t>(k)];
     t.nominal = tool_offset_mm[static_cast<int>(t.axis)];
   }
@@ -311,7 +321,7 @@ FrameEstimate estimateWorldAndTool(const KinematicModel& model, const Measuremen
   for (int i = 0; i < m; ++i) {
     const Measurement& meas = data.measurements[static_cast<size_t>(i)];
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    for (int k = kBaseRowSize; k < n - kToolRowSize; ++k) {
+    for (int k = kBaseRowSize; k < toolRowStart(model); ++k) {
       const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
       T = T * elementaryTransform(t.motion, t.axis, transformValue(t, meas.q, 0.0));
     }
@@ -428,6 +438,163 @@ nlohmann::json toJson(const FrameEstimate& frames, const KinematicModel& model) 
   out["gimbal_margin_rad"] = frames.gimbal_margin_rad;
   out["initial"] = toJson(frames.initial);
   out["final"] = toJson(frames.final);
+  return out;
+}
+
+namespace {
+
+// The model with its target rows removed, and the tool offset moved by `target_offset_mm` (in
+// the TCP frame, which the translation-only tool row leaves parallel to the flange frame).
+KinematicModel singleTargetModel(const KinematicModel& model, int target) {
+  KinematicModel out = model;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  out.chain.clear();
+  for (const ElementaryTransform& t : model.chain) {
+    if (t.target < 0) {
+      out.chain.push_back(t);
+    } else if (t.target == target) {
+      if (t.isRotation()) {
+        throw InputError("frame registration: target '" + model.targets[static_cast<size_t>(target)] +
+                         "' has a rotation; target rows must be translations");
+      }
+      offset[static_cast<int>(t.axis)] += t.nominal;
+    }
+  }
+  out.rows.erase(std::remove_if(out.rows.begin(), out.rows.end(),
+                                [&](const ChainRow& row) { return row.first >= parameterCount(out); }),
+                 out.rows.end());
+  out.targets.clear();
+  requireToolRow(out, "frame registration");
+  return withToolOffset(out, toolOffsetOf(out) + offset);
+}
+
+int toolRotationRow(const KinematicModel& model) {
+  for (size_t r = 0; r < model.rows.size(); ++r) {
+    if (model.rows[r].name == "tool_rotation") return static_cast<int>(r);
+  }
+  return -1;
+}
+
+}  // namespace
+
+Eigen::Matrix3d estimateToolRotation(const KinematicModel& model, const MeasurementSet& data) {
+  requireBaseRow(model, "tool rotation");
+  const int tool = toolRowStart(model);
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (const Measurement& m : data.measurements) {
+    if (!m.has_orientation) continue;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int k = 0; k < tool; ++k) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, m.q, 0.0));
+    }
+    sum += T.linear().transpose() * m.R_world_tcp;
+    ++count;
+  }
+  if (count == 0) throw InputError("tool rotation: no measurement has an orientation");
+  return nearestRotation(sum / count);
+}
+
+KinematicModel withToolRotation(const KinematicModel& model, const Eigen::Matrix3d& R_flange_tool) {
+  if (!R_flange_tool.allFinite()) throw InputError("tool rotation: the rotation is not finite");
+  KinematicModel out = model;
+  const int tool = toolRowStart(model);
+  int first = -1;
+  Eigen::Matrix3d R_old = Eigen::Matrix3d::Identity();
+  const int row = toolRotationRow(model);
+  if (row >= 0) {
+    first = model.rows[static_cast<size_t>(row)].first;
+    for (int k = first; k < first + 3; ++k) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+      R_old = R_old * elementaryTransform(t.motion, t.axis, t.nominal).linear();
+    }
+  } else {
+    first = tool;
+    std::vector<ElementaryTransform> rotations(3);
+    const char* names[] = {"tool.rx", "tool.ry", "tool.rz"};
+    for (int a = 0; a < 3; ++a) {
+      rotations[static_cast<size_t>(a)].motion = Motion::kRotation;
+      rotations[static_cast<size_t>(a)].axis = static_cast<Axis>(a);
+      rotations[static_cast<size_t>(a)].parameter_name = names[a];
+    }
+    out.chain.insert(out.chain.begin() + first, rotations.begin(), rotations.end());
+    for (ChainRow& r : out.rows) {
+      if (r.first >= first) r.first += 3;
+    }
+    ChainRow rotation_row{"tool_rotation", RowConvention::kElementary, first, 3};
+    auto at = std::find_if(out.rows.begin(), out.rows.end(),
+                           [&](const ChainRow& r) { return r.first > first; });
+    out.rows.insert(at, rotation_row);
+  }
+  const Eigen::Vector3d angles = decomposeRotation(R_flange_tool, 0, 1, 2);
+  for (int a = 0; a < 3; ++a) out.chain[static_cast<size_t>(first + a)].nominal = angles[a];
+  // The tool offset was stated in the frame turned by R_old; keep the TCP where it was.
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  const int translations = first + 3;
+  for (int k = translations; k < translations + kToolRowSize; ++k) {
+    offset[static_cast<int>(out.chain[static_cast<size_t>(k)].axis)] =
+        out.chain[static_cast<size_t>(k)].nominal;
+  }
+  const Eigen::Vector3d moved = R_flange_tool.transpose() * (R_old * offset);
+  for (int k = translations; k < translations + kToolRowSize; ++k) {
+    ElementaryTransform& t = out.chain[static_cast<size_t>(k)];
+    t.nominal = moved[static_cast<int>(t.axis)];
+  }
+  validateModel(out);
+  return out;
+}
+
+KinematicModel withRegisteredFrames(const KinematicModel& model, const MeasurementSet& data,
+                                    const FrameRegistrationOptions& options, FrameEstimate* frames) {
+  // The target measured most carries the world frame.
+  std::vector<int> counts(model.targets.size() + 1, 0);
+  for (const Measurement& m : data.measurements) {
+    if (m.target >= -1 && m.target < static_cast<int>(model.targets.size())) {
+      ++counts[static_cast<size_t>(m.target + 1)];
+    }
+  }
+  const int main_target =
+      static_cast<int>(std::max_element(counts.begin(), counts.end()) - counts.begin()) - 1;
+  auto measurementsOf = [&](int target) {
+    MeasurementSet out;
+    out.source = data.source;
+    for (const Measurement& m : data.measurements) {
+      if (m.target == target) {
+        out.measurements.push_back(m);
+        out.measurements.back().target = -1;
+      }
+    }
+    return out;
+  };
+  const MeasurementSet main_data = measurementsOf(main_target);
+  const KinematicModel main_model = singleTargetModel(model, main_target);
+  FrameEstimate estimate = estimateWorldAndTool(main_model, main_data, options);
+  if (frames != nullptr) *frames = estimate;
+  if (!estimate.usable()) return model;
+
+  const Eigen::Vector3d tool_before = toolOffsetOf(model);
+  KinematicModel out = withWorldFrame(model, estimate.T_world_base);
+  if (main_target < 0) out = withToolOffset(out, estimate.tool_offset_mm);
+  // Each target's offset in the TCP frame, from its own measurements with the world frame fixed.
+  FrameRegistrationOptions per_target = options;
+  for (size_t k = 0; k < model.targets.size(); ++k) {
+    const MeasurementSet target_data = measurementsOf(static_cast<int>(k));
+    if (target_data.size() < 3) continue;
+    const KinematicModel target_model =
+        withWorldFrame(singleTargetModel(model, static_cast<int>(k)), estimate.T_world_base);
+    per_target.estimate_tool = true;
+    const FrameEstimate target_frames = estimateWorldAndTool(target_model, target_data, per_target);
+    if (!target_frames.usable()) continue;
+    const Eigen::Vector3d offset = target_frames.tool_offset_mm - tool_before;
+    for (ElementaryTransform& t : out.chain) {
+      if (t.target == static_cast<int>(k) && !t.isRotation()) t.nominal = offset[static_cast<int>(t.axis)];
+    }
+  }
+  if (hasOrientation(data)) {
+    out = withToolRotation(out, estimateToolRotation(out, data));
+  }
+  validateModel(out);
   return out;
 }
 

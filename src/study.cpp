@@ -917,8 +917,7 @@ std::vector<StudyFigure> studyFigures(const StudyResult& r) {
     f.subtitle = model + ", " + std::to_string(p.trials) + " trials, " +
                  std::to_string(r.options.planning.candidates) + " candidates, criterion " +
                  p.criterion + ", noise " + shortNoise(centeredNoise(r.options.noise)) +
-                 "; error bars: std over trials; true robot: " +
-                 std::to_string(r.options.validation_poses) + " validation poses";
+                 "; error bars: std over trials";
     f.x.label = "number of measured poses";
     f.y.label = "mean position error against the true robot (mm)";
     const double lo = p.rows.front().poses, hi = p.rows.back().poses;
@@ -926,7 +925,6 @@ std::vector<StudyFigure> studyFigures(const StudyResult& r) {
     f.x.min = lo - margin;
     f.x.max = hi + margin;
     f.x.tick_step = hi - lo <= 25 ? 2.0 : hi - lo <= 60 ? 5.0 : 10.0;
-    f.legend = "top right";
     const int matching = p.plannedPosesMatching(kStudyReferenceRandomPoses);
     for (const PlanningComparisonRow& row : p.rows) {
       if (row.poses != matching) continue;
@@ -937,26 +935,15 @@ std::vector<StudyFigure> studyFigures(const StudyResult& r) {
       mark.style = SeriesStyle::kPoints;
       mark.color = green;
       mark.point_type = 6;
-      mark.line_width = 2.0;
       mark.x = {static_cast<double>(row.poses)};
       mark.y = {row.planned_mean_mm};
       mark.labels = {std::to_string(matching) + " planned"};
       f.series.push_back(mark);
     }
-    // Room above the curves for the legend: 0.5 decades over the largest value.
-    double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
-    for (const FigureSeries& series : f.series) {
-      for (size_t i = 0; i < series.y.size(); ++i) {
-        const double e = series.y_error.empty() ? 0.0 : series.y_error[i];
-        if (!std::isfinite(series.y[i]) || !(series.y[i] > 0.0)) continue;
-        largest = std::max(largest, series.y[i] + (std::isfinite(e) ? e : 0.0));
-        smallest = std::min(smallest, series.y[i] - (std::isfinite(e) && e < series.y[i] ? e : 0.0));
-      }
-    }
-    if (largest > 0.0 && std::isfinite(smallest) && smallest > 0.0) {
-      f.y.max = std::pow(10.0, std::log10(largest) + 0.5);
-      f.y.min = std::pow(10.0, std::floor(std::log10(smallest)));
-    }
+    // A linear axis from 0, as in Fig. 3: the curves span less than a decade.
+    f.y.log_scale = false;
+    f.y.min = 0.0;
+    f.y.max = headroom(f, 1.5);
     figures.push_back({"fig6_planned_vs_random", f});
   }
   return figures;

@@ -1,5 +1,7 @@
 #include "kincal/uncertainty.hpp"
 
+#include "kincal/measurement_residuals.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -136,8 +138,8 @@ ParameterUncertainty estimateUncertainty(const KinematicModel& model, const Meas
   u.sigma_known = options.instrument_sigma_mm.has_value();
   const int p = static_cast<int>(u.parameters.size());
   const int m = data.size();
-  u.equations = 3 * m;
-  u.degrees_of_freedom = 3 * m - p;
+  u.equations = residualRows(data);
+  u.degrees_of_freedom = u.equations - p;
   if (!result.usable()) {
     u.status = UncertaintyStatus::kInvalidProblem;
     u.message =
@@ -165,16 +167,12 @@ ParameterUncertainty estimateUncertainty(const KinematicModel& model, const Meas
     return u;
   }
 
-  // Residuals and Jacobian of the identified parameters at the solution.
-  Eigen::VectorXd b(3 * m);
-  Eigen::MatrixXd J(3 * m, p), J_pose(3, n);
-  for (int i = 0; i < m; ++i) {
-    const Measurement& meas = data.measurements[static_cast<size_t>(i)];
-    const Eigen::Vector3d p_model_mm =
-        poseJacobian(model, meas.q, result.error, Rows::kPosition, J_pose).translation();
-    b.segment<3>(3 * i) = meas.p_world_tcp_mm - p_model_mm;
-    for (int c = 0; c < p; ++c) J.block<3, 1>(3 * i, c) = J_pose.col(u.parameters[c]);
-  }
+  // Residuals and Jacobian of the identified parameters at the solution, each row divided by
+  // its standard deviation (for the paper's problem, sigma 1 mm: the plain b and J in mm).
+  const Eigen::VectorXd b = weightedResiduals(model, data, result.error);
+  const Eigen::MatrixXd J_all = weightedJacobian(model, data, result.error);
+  Eigen::MatrixXd J(J_all.rows(), p);
+  for (int c = 0; c < p; ++c) J.col(c) = J_all.col(u.parameters[static_cast<size_t>(c)]);
   if (!b.allFinite() || !J.allFinite()) {
     u.status = UncertaintyStatus::kInvalidProblem;
     u.message = "the model gives non-finite positions or derivatives at the solution";

@@ -1,10 +1,15 @@
 // The kincal program as a user drives it: simulate, analyse, calibrate, evaluate, and bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 
+#include "kincal/builtin_models.hpp"
+#include "kincal/io/measurement_csv.hpp"
+#include "kincal/observability.hpp"
 #include "test_support.hpp"
 
 namespace kincal {
@@ -114,6 +119,132 @@ TEST(Cli, AnalyzeJsonHasTheEliminationSteps) {
   EXPECT_NE(run.out.find("acts like"), std::string::npos) << run.out;
   // The model lint warns about the DH row on the parallel axes 2-3 of the paper's model.
   EXPECT_NE(run.err.find("parallel"), std::string::npos) << run.err;
+}
+
+// Chain indices of the parameters named in `names`, in that order.
+std::vector<int> indicesOf(const KinematicModel& model, const nlohmann::json& names) {
+  const std::vector<std::string> all = parameterNames(model);
+  std::vector<int> out;
+  for (const auto& name : names) {
+    const auto it = std::find(all.begin(), all.end(), name.get<std::string>());
+    EXPECT_NE(it, all.end()) << name;
+    out.push_back(static_cast<int>(it - all.begin()));
+  }
+  return out;
+}
+
+// The JSON indices against observabilityOfPoses on the same poses and parameters.
+void expectIndicesOf(const nlohmann::json& o, const ObservabilityIndices& expected) {
+  EXPECT_EQ(o["poses"].get<int>(), expected.poses);
+  EXPECT_EQ(o["parameters"].get<int>(), expected.parameters);
+  EXPECT_EQ(o["full_rank"].get<bool>(), expected.full_rank);
+  const std::pair<const char*, double> values[] = {{"o1", expected.o1},
+                                                   {"o2", expected.o2},
+                                                   {"o3", expected.o3},
+                                                   {"o4", expected.o4},
+                                                   {"o5", expected.o5},
+                                                   {"log_det", expected.log_det},
+                                                   {"condition", expected.condition}};
+  for (const auto& [key, value] : values) {
+    ASSERT_TRUE(o[key].is_number()) << key;
+    EXPECT_NEAR(o[key].get<double>(), value, 1e-9 * std::abs(value)) << key;
+  }
+}
+
+TEST(Cli, AnalyzeReportsTheObservabilityOfTheIdentifiableSet) {
+  const std::string dir = makeTempDir("kincal-cli-observability");
+  const CliRun run = runCli({"analyze", "--model", "irb140-paper", "--poses", "30", "--seed", "1",
+                             "--json", dir + "/a.json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir + "/a.json"));
+  ASSERT_TRUE(j.contains("observability")) << j.dump(2);
+  const nlohmann::json& o = j["observability"];
+  EXPECT_EQ(o["column_scaling"], "paper");
+  EXPECT_EQ(o["equations"].get<int>(), 90);
+  EXPECT_EQ(o["singular_values"].size(), j["identifiability"]["identifiable"].size());
+  // The same poses (30 random ones from seed 1) and the parameters the analysis kept.
+  const KinematicModel model = builtinModel("irb140-paper");
+  Random rng(1);
+  const std::vector<Eigen::VectorXd> qs = randomConfigurations(model, 30, rng);
+  const std::vector<int> kept = indicesOf(model, j["identifiability"]["identifiable"]);
+  ASSERT_EQ(kept.size(), 24u);
+  expectIndicesOf(o, observabilityOfPoses(model, qs, kept));
+  // O2 is the inverse of the condition number of the scaled identifiable Jacobian, which the
+  // elimination brought below the threshold: O2 > 1/100.
+  const double k = j["identifiability"]["condition_final"].get<double>();
+  EXPECT_NEAR(o["o2"].get<double>(), 1.0 / k, 1e-9 / k);
+  EXPECT_GT(o["o2"].get<double>(), 0.01);
+  EXPECT_TRUE(o["full_rank"].get<bool>());
+  // O4 = O2 O3 and O1 between the smallest and largest singular values over sqrt(m).
+  EXPECT_NEAR(o["o4"].get<double>(), o["o2"].get<double>() * o["o3"].get<double>(), 1e-12);
+  const double s1 = o["singular_values"].front().get<double>();
+  EXPECT_NEAR(o["o5"].get<double>(), 1.0 / s1, 1e-12 / s1);
+  EXPECT_GT(o["o1"].get<double>() * std::sqrt(30.0), o["o3"].get<double>());
+  EXPECT_LT(o["o1"].get<double>() * std::sqrt(30.0), s1);
+  // The text output lists every index with what it is.
+  for (const char* text :
+       {"observability of the 24 identifiable parameters", "O1 Borm-Menq", "O2 Driels-Pathre",
+        "O3 Nahvi", "O4 Nahvi-Hollerbach", "O5", "log det(J^T J)", "noise amplification index",
+        "inverse condition number"}) {
+    EXPECT_NE(run.out.find(text), std::string::npos) << text << "\n" << run.out;
+  }
+}
+
+TEST(Cli, AnalyzeOfAMeasurementFileUsesItsPoses) {
+  const std::string dir = makeTempDir("kincal-cli-observability-data");
+  const std::string meas = dir + "/m.csv";
+  CliRun run =
+      runCli({"simulate", "--model", "irb140", "--poses", "15", "--seed", "5", "-o", meas});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = runCli({"analyze", "--model", "irb140", "--data", meas, "--scaling", "unit-norm", "--json",
+                dir + "/a.json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir + "/a.json"));
+  const KinematicModel model = builtinModel("irb140");
+  const std::vector<Eigen::VectorXd> qs = configurations(readMeasurementCsv(meas, model));
+  const std::vector<int> kept = indicesOf(model, j["identifiability"]["identifiable"]);
+  EXPECT_EQ(j["observability"]["column_scaling"], "unit-norm");
+  expectIndicesOf(j["observability"],
+                  observabilityOfPoses(model, qs, kept, ColumnScaling::kUnitNorm));
+  // Unit-norm columns differ from the paper's by one factor: the same inverse condition number.
+  const double k = j["identifiability"]["condition_final"].get<double>();
+  EXPECT_NEAR(j["observability"]["o2"].get<double>(), 1.0 / k, 1e-9 / k);
+}
+
+TEST(Cli, StudyWritesFigureSixAndItsNumbers) {
+  const std::string dir = makeTempDir("kincal-cli-study-planning");
+  const CliRun run =
+      runCli({"study", "--model", "irb140-paper", "--seed", "2", "--out", dir, "--trials", "2",
+              "--validation-poses", "60", "--planning-trials", "2", "--planning-pose-counts",
+              "10,20,30", "--planning-candidates", "200", "--no-figures", "--quiet"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  for (const char* ext : {".csv", ".gp"}) {
+    EXPECT_FALSE(slurp(dir + "/fig6_planned_vs_random" + ext).empty()) << ext;
+  }
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir + "/study.json"));
+  ASSERT_TRUE(j["planning"].is_object()) << j["planning"];
+  EXPECT_EQ(j["options"]["planning"]["trials"], 2);
+  EXPECT_EQ(j["options"]["planning"]["candidates"], 200);
+  EXPECT_EQ(j["planning"]["trials"], 2);
+  ASSERT_EQ(j["planning"]["rows"].size(), 3u);
+  EXPECT_EQ(j["planning"]["rows"][0]["poses"], 10);
+  EXPECT_TRUE(j["planning"].contains("planned_poses_matching_30_random"));
+  const std::string summary = slurp(dir + "/summary.txt");
+  EXPECT_NE(summary.find("Planned against random poses (Fig. 6"), std::string::npos) << summary;
+  EXPECT_NE(run.out.find("fig6_planned_vs_random"), std::string::npos) << run.out;
+
+  // --no-planning: no comparison, no Fig. 6.
+  const std::string other = makeTempDir("kincal-cli-study-no-planning");
+  const CliRun skipped =
+      runCli({"study", "--model", "irb140-paper", "--out", other, "--trials", "2",
+              "--validation-poses", "60", "--no-planning", "--no-figures", "--quiet"});
+  ASSERT_EQ(skipped.exit_code, 0) << skipped.err;
+  EXPECT_TRUE(slurp(other + "/fig6_planned_vs_random.csv").empty());
+  EXPECT_TRUE(nlohmann::json::parse(slurp(other + "/study.json"))["planning"].is_null());
+  // Settings that cannot work are refused before any work.
+  const CliRun bad = runCli({"study", "--out", other, "--planning-pose-counts", "30,10"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("increasing"), std::string::npos) << bad.err;
 }
 
 TEST(Cli, BadModelFileNamesFileAndLine) {

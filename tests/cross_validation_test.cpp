@@ -259,8 +259,10 @@ TEST(CrossValidation, IsDeterministicForASeed) {
 TEST(CrossValidation, UsesTheGivenPredictionAndWritesTheTable) {
   const Cell cell(9, 20, 0.0);
   // A prediction 1 mm off along x: every held-out residual is (-1, 0, 0).
-  const PredictFunction shifted = [](const FittedModel& fitted, const Eigen::VectorXd& q) {
-    return Eigen::Vector3d(predictTcpPosition(fitted, q) + Eigen::Vector3d(1, 0, 0));
+  const PredictFunction shifted = [](const FittedModel& fitted, const Measurement& m) {
+    Eigen::Isometry3d T = predictTargetPose(fitted, m);
+    T.translation() += Eigen::Vector3d(1, 0, 0);
+    return T;
   };
   const CrossValidationResult cv =
       crossValidate(cell.data, kFold(4), cell.calibrationFit(), shifted);
@@ -273,7 +275,8 @@ TEST(CrossValidation, UsesTheGivenPredictionAndWritesTheTable) {
   }
   const std::string csv = heldOutPosesCsv(cv);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 21);
-  EXPECT_EQ(csv.rfind("pose,fold,source_line,dx_mm,dy_mm,dz_mm,error_mm,before_mm\n", 0), 0u);
+  EXPECT_EQ(csv.rfind("pose,fold,source_line,dx_mm,dy_mm,dz_mm,error_mm,before_mm,orientation_error_deg,"
+                     "before_orientation_deg\n", 0), 0u);
   const nlohmann::json j = toJson(cv);
   EXPECT_EQ(j["poses"].size(), 20u);
   EXPECT_EQ(j["scheme"], "kfold");

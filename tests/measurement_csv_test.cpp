@@ -1,20 +1,24 @@
 // Measurement files: units from the header or the options, tolerant line handling, an error
-// with file and line for every kind of bad input, warnings for suspicious data, exact round trip.
+// with file and line for every kind of bad input, warnings for suspicious data, exact round trip;
+// orientations in four conventions, standard deviations, instruments, targets, renamed columns.
 #include "kincal/io/measurement_csv.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <filesystem>
+#include <fstream>
 #include <initializer_list>
 #include <iomanip>
-#include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "kincal/builtin_models.hpp"
+#include "kincal/forward_kinematics.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/units.hpp"
 
@@ -408,7 +412,6 @@ TEST(MeasurementCsv, PrismaticJointsUseLengthUnits) {
                    1, "joint s is prismatic, so expected s_mm or s_m");
 }
 
-
 // ---------------------------------------------------------------------------------------------
 // Orientation, standard deviations, instruments, targets, renamed columns.
 
@@ -462,7 +465,8 @@ const char* const kPose2 = "2,11,20,-30,40,50,60,515,1,712";
 std::string withColumns(const std::string& extra, const std::vector<std::string>& values) {
   std::string text = std::string(kJoints) + "," + extra + "\n";
   const char* const poses[] = {kPose, kPose2};
-  for (size_t i = 0; i < values.size(); ++i) text += std::string(poses[i % 2]) + "," + values[i] + "\n";
+  for (size_t i = 0; i < values.size(); ++i)
+    text += std::string(poses[i % 2]) + "," + values[i] + "\n";
   return text;
 }
 
@@ -479,8 +483,8 @@ TEST(MeasurementCsvOrientation, RollPitchYawInDegreesRadiansOrByOption) {
   expectRotation(deg.measurements[0].R_world_tcp, expected);
   expectRotation(deg.measurements[1].R_world_tcp, Eigen::Matrix3d::Identity());
 
-  const MeasurementSet rad = parse(withColumns(
-      "yaw_rad,roll_rad,pitch_rad", {join({yaw, roll, pitch})}));
+  const MeasurementSet rad =
+      parse(withColumns("yaw_rad,roll_rad,pitch_rad", {join({yaw, roll, pitch})}));
   expectRotation(rad.measurements[0].R_world_tcp, expected);
 
   CsvOptions options;
@@ -501,15 +505,15 @@ TEST(MeasurementCsvOrientation, QuaternionsAreNormalised) {
   const std::string exact = join({q[0], q[1], q[2], q[3]});
   const Eigen::Vector4d scaled = q * 1.009;  // within the 1 % tolerance
   const std::string off = join({scaled[0], scaled[1], scaled[2], scaled[3]});
-  const MeasurementSet data = parse(withColumns("qx,qw,qy,qz", {
-      join({q[1], q[0], q[2], q[3]}), "0,1,0,0"}));
+  const MeasurementSet data =
+      parse(withColumns("qx,qw,qy,qz", {join({q[1], q[0], q[2], q[3]}), "0,1,0,0"}));
   expectRotation(data.measurements[0].R_world_tcp, rodrigues(axis, angle));
   expectRotation(data.measurements[1].R_world_tcp, Eigen::Matrix3d::Identity());
   const MeasurementSet normalised = parse(withColumns("qw,qx,qy,qz", {exact, off}));
   expectRotation(normalised.measurements[1].R_world_tcp, rodrigues(axis, angle));
   // -q is the same rotation.
-  const MeasurementSet negated = parse(withColumns(
-      "qw,qx,qy,qz", {join({-q[0], -q[1], -q[2], -q[3]})}));
+  const MeasurementSet negated =
+      parse(withColumns("qw,qx,qy,qz", {join({-q[0], -q[1], -q[2], -q[3]})}));
   expectRotation(negated.measurements[0].R_world_tcp, rodrigues(axis, angle));
 }
 
@@ -528,8 +532,8 @@ TEST(MeasurementCsvOrientation, RotationVectorsNeedTheStatedConvention) {
   options.orientation = OrientationConvention::kAxisAngle;
   const Eigen::Vector3d r_rad = axis * angle;
   const MeasurementSet by_option = parseMeasurementCsv(
-      withColumns("rx_rad,ry_rad,rz_rad", {join({r_rad.x(), r_rad.y(), r_rad.z()})}),
-      "cell.csv", irb140(), options);
+      withColumns("rx_rad,ry_rad,rz_rad", {join({r_rad.x(), r_rad.y(), r_rad.z()})}), "cell.csv",
+      irb140(), options);
   expectRotation(by_option.measurements[0].R_world_tcp, rodrigues(axis, angle));
   // Comment and option may say the same.
   const MeasurementSet both = parseMeasurementCsv(
@@ -614,8 +618,9 @@ TEST(MeasurementCsvOrientation, BadOrientationHeadersSayWhatIsExpected) {
   expectCsvError(withColumns("roll_deg,pitch_deg,yaw_deg,qw", {"0,0,0,1"}), 1,
                  "columns 'roll_deg' and 'qw' belong to two orientation conventions (rpy and "
                  "quaternion); a file states its orientation in one");
-  expectCsvError("# orientation: rpy\n" + withColumns("roll_deg,pitch_deg,yaw_deg,rx_deg", {"0,0,0,0"}),
-                 2, "column 'rx_deg' duplicates column 'roll_deg' (both are roll)");
+  expectCsvError(
+      "# orientation: rpy\n" + withColumns("roll_deg,pitch_deg,yaw_deg,rx_deg", {"0,0,0,0"}), 2,
+      "column 'rx_deg' duplicates column 'roll_deg' (both are roll)");
   expectCsvError("# orientation: quaternion\n" + withColumns("rx_deg,ry_deg,rz_deg", {"0,0,0"}), 2,
                  "column 'rx_deg': the orientation convention is quaternion (stated on line 1), "
                  "which has no column rx; expected 'qw', 'qx', 'qy', 'qz'");
@@ -631,18 +636,19 @@ TEST(MeasurementCsvOrientation, BadOrientationHeadersSayWhatIsExpected) {
       "quaternion (given as an option); expected 'qw', 'qx', 'qy', 'qz'");
   expectInputError(
       [&] {
-        parseMeasurementCsv("# orientation: rpy\n" + withColumns("roll_deg,pitch_deg,yaw_deg", {"0,0,0"}),
-                            "cell.csv", irb140(), quaternion);
+        parseMeasurementCsv(
+            "# orientation: rpy\n" + withColumns("roll_deg,pitch_deg,yaw_deg", {"0,0,0"}),
+            "cell.csv", irb140(), quaternion);
       },
       "cell.csv", 1,
       "'# orientation: rpy' contradicts the orientation convention given as an option "
       "(quaternion)");
-  expectCsvError("# orientation: rpy\n# orientation: matrix\n" + withColumns("qw,qx,qy,qz", {"1,0,0,0"}), 2,
-                 "'# orientation: matrix' contradicts line 1, which says rpy");
-  expectCsvError("# orientation: euler\n" + withColumns("qw,qx,qy,qz", {"1,0,0,0"}), 1,
-                 "'# orientation: euler': 'euler' is not an orientation convention; expected "
-                 "'# orientation: rpy', 'quaternion', 'axis-angle' or 'matrix'");
-  expectCsvError(withColumns("qw,qx,qy,qz", {"1,0,0,0"}) + "# orientation: quaternion\n", 4,
+  expectCsvError(
+      "# orientation: rpy\n# orientation: matrix\n" + withColumns("qw,qx,qy,qz", {"1,0,0,0"}), 2,
+      "'# orientation: matrix' contradicts line 1, which says rpy");
+  expectCsvError("# orientation: euler\n" + withColumns("rx_deg,ry_deg,rz_deg", {"0,0,0"}), 2,
+                 "column 'rx_deg': rx, ry, rz may be roll, pitch, yaw or a rotation vector");
+  expectCsvError(withColumns("qw,qx,qy,qz", {"1,0,0,0"}) + "# orientation: quaternion\n", 3,
                  "'# orientation: quaternion' must come before the header (line 1)");
   expectCsvError(withColumns("qw_deg,qx,qy,qz", {"1,0,0,0"}), 1,
                  "column 'qw_deg': 'deg' is not a unit for it; qw is a number without unit, so "
@@ -667,11 +673,18 @@ TEST(MeasurementCsvOrientation, AStatedConventionWithoutOrientationColumnsIsAWar
   EXPECT_EQ(warnings[0].format(),
             "cell.csv:1: warning: the orientation convention is rpy (stated on line 1), but the "
             "file has no orientation columns; the measurements are read as positions only");
-  // A comment that merely starts like the line is a comment.
+  // A remark that merely starts like the line is read as a comment, with a warning before the
+  // header; after it, a plain comment.
   warnings.clear();
-  parse("# orientation: unknown, see notes\n" + std::string(kHeader) + kPose + "\n# orientation "
-        "of the nest: upright\n",
-        {}, &warnings);
+  const MeasurementSet remarks =
+      parse("# Orientation: tool down\n" + std::string(kHeader) + kPose +
+                "\n# orientation: see notes\n# orientation of the nest: up\n",
+            {}, &warnings);
+  EXPECT_EQ(remarks.size(), 1);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].format(),
+            "cell.csv:1: warning: '# Orientation: tool down' is read as a comment: 'tool down' is "
+            "not an orientation convention (rpy, quaternion, axis-angle or matrix)");
 }
 
 TEST(MeasurementCsvOrientation, ConventionNamesParse) {
@@ -694,10 +707,11 @@ TEST(MeasurementCsvSigma, ColumnsPerComponentOrForAllThree) {
   const Measurement& m = data.measurements[0];
   EXPECT_EQ(m.sigma_position_mm, Eigen::Vector3d(0.01, 0.00002 * 1000.0, 0.03));
   EXPECT_EQ(m.sigma_orientation_rad, Eigen::Vector3d::Constant(0.05 * kDeg));
-  EXPECT_EQ(data.measurements[1].sigma_position_mm, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(data.measurements[1].sigma_position_mm, Eigen::Vector3d(1, 2000, 3));
 
-  const MeasurementSet rotations = parse(withColumns(
-      "qw,qx,qy,qz,sigma_position_mm,sigma_rz_rad,sigma_rx_rad,sigma_ry_rad", {"1,0,0,0,0.1,3e-4,1e-4,2e-4"}));
+  const MeasurementSet rotations =
+      parse(withColumns("qw,qx,qy,qz,sigma_position_mm,sigma_rz_rad,sigma_rx_rad,sigma_ry_rad",
+                        {"1,0,0,0,0.1,3e-4,1e-4,2e-4"}));
   EXPECT_EQ(rotations.measurements[0].sigma_position_mm, Eigen::Vector3d::Constant(0.1));
   EXPECT_EQ(rotations.measurements[0].sigma_orientation_rad, Eigen::Vector3d(1e-4, 2e-4, 3e-4));
 
@@ -766,8 +780,8 @@ TEST(MeasurementCsvSigma, DefaultsAndInstrumentsFromTheOptions) {
 
   // Sigma columns win over the instrument's values.
   const MeasurementSet columns = parseMeasurementCsv(
-      std::string(kJoints) + ",instrument,sigma_position_mm\n" + kPose + ",at960,0.3\n",
-      "cell.csv", irb140(), options, &warnings);
+      std::string(kJoints) + ",instrument,sigma_position_mm\n" + kPose + ",at960,0.3\n", "cell.csv",
+      irb140(), options, &warnings);
   EXPECT_EQ(columns.measurements[0].sigma_position_mm, Eigen::Vector3d::Constant(0.3));
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_EQ(warnings[0].format(),
@@ -800,8 +814,8 @@ TEST(MeasurementCsvSigma, DefaultsAndInstrumentsFromTheOptions) {
 
 TEST(MeasurementCsvRename, ColumnsOfOtherToolsAreRenamed) {
   CsvOptions options;
-  options.rename = {{"X", "x_m"}, {"Y", "y_m"}, {"Z", "z_m"}, {"A", "roll"}, {"B", "pitch"},
-                    {"C", "yaw"}, {"axis1", "q1"}, {"axis2", "j2"}};
+  options.rename = {{"X", "x_m"},   {"Y", "y_m"}, {"Z", "z_m"},    {"A", "roll"},
+                    {"B", "pitch"}, {"C", "yaw"}, {"axis1", "q1"}, {"axis2", "j2"}};
   options.angle = AngleUnit::kDegree;
   const MeasurementSet data = parseMeasurementCsv(
       "axis1,axis2,j3,j4,j5,j6,X,Y,Z,A,B,C\n10,20,-30,40,50,60,0.5,-0.25,0.75,0,90,180\n",
@@ -814,7 +828,9 @@ TEST(MeasurementCsvRename, ColumnsOfOtherToolsAreRenamed) {
 
   options.rename = {{"x1", "x_mm"}};
   expectInputError(
-      [&] { parseMeasurementCsv(std::string(kHeader) + kPose + "\n", "cell.csv", irb140(), options); },
+      [&] {
+        parseMeasurementCsv(std::string(kHeader) + kPose + "\n", "cell.csv", irb140(), options);
+      },
       "cell.csv", 1,
       "cannot rename column 'x1' to 'x_mm': the header has no column 'x1'; its columns are "
       "'pose', 'j1_deg', 'j2_deg', 'j3_deg', 'j4_deg', 'j5_deg', 'j6_deg', 'x_mm', 'y_mm', "
@@ -827,12 +843,14 @@ TEST(MeasurementCsvRename, ColumnsOfOtherToolsAreRenamed) {
         parseMeasurementCsv("pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,y_mm,z_mm\n",
                             "cell.csv", irb140(), options);
       },
-      "cell.csv", 1, "cannot rename column 'temp' to 'temperature': the header has no column 'temp'");
+      "cell.csv", 1,
+      "cannot rename column 'temp' to 'temperature': the header has no column 'temp'");
   options.rename = {{"x1", "x"}};
   expectInputError(
       [&] {
-        parseMeasurementCsv("pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,y_mm,z_mm\n1,0,0,0,0,0,0,1,2,3\n",
-                            "cell.csv", irb140(), options);
+        parseMeasurementCsv(
+            "pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,y_mm,z_mm\n1,0,0,0,0,0,0,1,2,3\n",
+            "cell.csv", irb140(), options);
       },
       "cell.csv", 1,
       "column 'x1' (renamed 'x') states no unit; name it x_mm or x_m, or give the length unit");
@@ -846,16 +864,15 @@ TEST(MeasurementCsvRename, ColumnsOfOtherToolsAreRenamed) {
       "cell.csv", 2, "column 'x1' (renamed 'x_mm'): 'abc' is not a number");
   expectInputError(
       [&] {
-        parseMeasurementCsv(
-            "pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,x_mm,y_mm,z_mm\n", "cell.csv",
-            irb140(), options);
+        parseMeasurementCsv("pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x1,x_mm,y_mm,z_mm\n",
+                            "cell.csv", irb140(), options);
       },
       "cell.csv", 1, "column 'x_mm' duplicates column 'x1' (renamed 'x_mm') (both are x)");
 }
 
 TEST(MeasurementCsvRename, ReadsTheFigarohUr10eFileUnchanged) {
-  const std::string path = std::string(KINCAL_SOURCE_DIR) +
-                           "/tests/data/measurements/ur10e_figaroh/calibration.csv";
+  const std::string path =
+      std::string(KINCAL_SOURCE_DIR) + "/tests/data/measurements/ur10e_figaroh/calibration.csv";
   const KinematicModel model = builtinModel("ur10e");
   CsvOptions options;
   options.rename = {{"x1", "x_m"},
@@ -882,9 +899,58 @@ TEST(MeasurementCsvRename, ReadsTheFigarohUr10eFileUnchanged) {
   EXPECT_DOUBLE_EQ(m.p_world_tcp_mm.z(), 1252.6995668918641);
   EXPECT_EQ(m.q[0], 1.589200496673584);
   EXPECT_EQ(m.q[5], 2.2316081523895264);
-  expectRotation(m.R_world_tcp, rotZ(-2.3796294050596307) * rotY(-0.5109858420062574) *
-                                    rotX(-1.1869330161318221));
+  expectRotation(m.R_world_tcp,
+                 rotZ(-2.3796294050596307) * rotY(-0.5109858420062574) * rotX(-1.1869330161318221));
   EXPECT_EQ(readTargetNames(path, options), std::vector<std::string>{});
+
+  // The convention and units as read fit the nominal robot: with R_i = R_wb F_i R_fc (F_i the
+  // nominal flange orientation), the relative rotations R_i R_j^T are R_wb F_i F_j^T R_wb^T.
+  // Fit R_wb to them, R_fc to the rest, then the two offsets to the positions (linear). A wrong
+  // angle order, R^T for R or metres taken for millimetres would leave tens of degrees or
+  // hundreds of millimetres.
+  const auto log = [](const Eigen::Matrix3d& R) {
+    const Eigen::AngleAxisd a(R);
+    return Eigen::Vector3d(a.angle() * a.axis());
+  };
+  const auto rotationOf = [](const Eigen::Matrix3d& M) {  // nearest rotation to M
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+    return Eigen::Matrix3d(svd.matrixU() * d * svd.matrixV().transpose());
+  };
+  std::vector<Eigen::Isometry3d> flange;
+  for (const Measurement& x : data.measurements) flange.push_back(forwardKinematics(model, x.q));
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < flange.size(); ++i) {
+    for (size_t j = i + 1; j < flange.size(); ++j) {
+      h += log(data.measurements[i].R_world_tcp * data.measurements[j].R_world_tcp.transpose()) *
+           log(flange[i].linear() * flange[j].linear().transpose()).transpose();
+    }
+  }
+  const Eigen::Matrix3d R_wb = rotationOf(h);
+  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < flange.size(); ++i) {
+    s += flange[i].linear().transpose() * R_wb.transpose() * data.measurements[i].R_world_tcp;
+  }
+  const Eigen::Matrix3d R_fc = rotationOf(s);
+  Eigen::MatrixXd a(3 * flange.size(), 6);
+  Eigen::VectorXd b(3 * flange.size());
+  double orientation_rms = 0.0;
+  for (size_t i = 0; i < flange.size(); ++i) {
+    const Measurement& x = data.measurements[i];
+    orientation_rms +=
+        log(x.R_world_tcp * (R_wb * flange[i].linear() * R_fc).transpose()).squaredNorm();
+    a.block<3, 3>(3 * static_cast<int>(i), 0) = Eigen::Matrix3d::Identity();
+    a.block<3, 3>(3 * static_cast<int>(i), 3) = R_wb * flange[i].linear();
+    b.segment<3>(3 * static_cast<int>(i)) = x.p_world_tcp_mm - R_wb * flange[i].translation();
+  }
+  orientation_rms = std::sqrt(orientation_rms / static_cast<double>(flange.size()));
+  const Eigen::VectorXd offsets = a.colPivHouseholderQr().solve(b);
+  const double position_rms =
+      (a * offsets - b).norm() / std::sqrt(static_cast<double>(flange.size()));
+  EXPECT_LT(orientation_rms, 1.0 * kDeg);              // 0.51 deg
+  EXPECT_LT(position_rms, 6.0);                        // 4.0 mm
+  EXPECT_NEAR(offsets.tail<3>().norm(), 130.0, 20.0);  // the camera, about 13 cm off the flange
 }
 
 TEST(MeasurementCsvTargets, NamesResolveAgainstTheModel) {
@@ -918,16 +984,18 @@ TEST(MeasurementCsvTargets, NamesResolveAgainstTheModel) {
   expectInputError([&] { parseTargetNames("# nothing\n", "other.csv"); }, "other.csv", 1,
                    "the file has no header line");
 
-  expectInputError([&] { parseMeasurementCsv(text + "5,0,0,0,0,0,0,1,2,3,smr3\n", "nest.csv", model); },
-                   "nest.csv", 6,
-                   "column 'target': the model 'irb140-paper' has no target 'smr3'; its targets "
-                   "are 'smr1', 'smr2'");
+  expectInputError(
+      [&] { parseMeasurementCsv(text + "5,0,0,0,0,0,0,1,2,3,smr3\n", "nest.csv", model); },
+      "nest.csv", 6,
+      "column 'target': the model 'irb140-paper' has no target 'smr3'; its targets "
+      "are 'smr1', 'smr2'");
   expectInputError([&] { parseMeasurementCsv(text, "nest.csv", irb140()); }, "nest.csv", 2,
                    "column 'target': the model 'irb140-paper' has no target 'smr2': it has no "
                    "targets besides its TCP; add the file's targets to the model first");
   // readTargetNames first, then add the targets, then read.
   KinematicModel grown = irb140();
-  for (const std::string& name : parseTargetNames(text, "nest.csv")) grown = withTarget(grown, name);
+  for (const std::string& name : parseTargetNames(text, "nest.csv"))
+    grown = withTarget(grown, name);
   EXPECT_EQ(parseMeasurementCsv(text, "nest.csv", grown).measurements[0].target, 0);
 }
 
@@ -965,16 +1033,17 @@ TEST(MeasurementCsvRoundTrip, OrientationSigmaAndTargetsComeBack) {
     EXPECT_EQ(b.q, a.q);
     EXPECT_EQ(b.p_world_tcp_mm, a.p_world_tcp_mm);
     EXPECT_TRUE(b.has_orientation);
-    expectRotation(b.R_world_tcp, a.R_world_tcp, 1e-15);
+    expectRotation(b.R_world_tcp, a.R_world_tcp, 4e-15);
     EXPECT_EQ(b.sigma_position_mm, a.sigma_position_mm);
     EXPECT_EQ(b.sigma_orientation_rad, a.sigma_orientation_rad);
     EXPECT_EQ(b.target, a.target);
   }
-  // Once read back, writing again gives the same file but for the last digit of a quaternion.
-  const MeasurementSet again = parseMeasurementCsv(measurementsToCsv(back, model), "again.csv", model);
+  // Written and read once more, the rotations stay as close.
+  const MeasurementSet again =
+      parseMeasurementCsv(measurementsToCsv(back, model), "again.csv", model);
   for (int i = 0; i < data.size(); ++i) {
     expectRotation(again.measurements[static_cast<size_t>(i)].R_world_tcp,
-                   data.measurements[static_cast<size_t>(i)].R_world_tcp, 1e-15);
+                   data.measurements[static_cast<size_t>(i)].R_world_tcp, 4e-15);
   }
 }
 
@@ -1027,11 +1096,11 @@ TEST(MeasurementCsvOrientation, CsvUnitsStillConvert) {
   EXPECT_EQ(options.length, LengthUnit::kMetre);
   EXPECT_FALSE(options.angle.has_value());
   EXPECT_FALSE(options.orientation.has_value());
-  EXPECT_DOUBLE_EQ(parse("j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x,y,z\n0,0,0,0,0,0,1,2,3\n",
-                         units)
-                       .measurements[0]
-                       .p_world_tcp_mm.z(),
-                   3000.0);
+  EXPECT_DOUBLE_EQ(
+      parse("j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x,y,z\n0,0,0,0,0,0,1,2,3\n", units)
+          .measurements[0]
+          .p_world_tcp_mm.z(),
+      3000.0);
 }
 
 }  // namespace

@@ -19,12 +19,25 @@ const KinematicModel& paperModel() {
   return model;
 }
 
-// A small study: few trials and validation poses, to keep the suite fast.
+// A small study: few trials and validation poses, and no planned-against-random comparison
+// (Fig. 6, tested on its own below), to keep the suite fast.
 StudyOptions smallOptions() {
   StudyOptions o;
   o.trials = 3;
   o.validation_poses = 60;
   o.point_counts = {10, 30};
+  o.planning.run = false;
+  return o;
+}
+
+// Fig. 6 alone: no sweep, a small comparison.
+StudyOptions planningOptions() {
+  StudyOptions o = smallOptions();
+  o.point_counts = {};
+  o.planning.run = true;
+  o.planning.pose_counts = {10, 20, 30};
+  o.planning.trials = 4;
+  o.planning.candidates = 300;
   return o;
 }
 
@@ -238,6 +251,100 @@ TEST(Study, FiguresAndReportSayWhatTheyShow) {
   EXPECT_NE(summary.find("against the true robot"), std::string::npos);
 }
 
+TEST(Study, PlannedPosesBeatRandomOnesInFigureSix) {
+  const StudyOptions o = planningOptions();
+  int calls = 0, last_done = -1, last_total = -1;
+  const StudyResult r = runStudy(paperModel(), o, {}, [&](int done, int total) {
+    ++calls;
+    last_done = done;
+    last_total = total;
+  });
+  ASSERT_TRUE(r.planning.has_value());
+  EXPECT_EQ(last_total, 4);
+  EXPECT_EQ(last_done, 4);
+  EXPECT_EQ(calls, 5);  // 0, then after each trial
+  const PlanningComparisonResult& p = *r.planning;
+  ASSERT_EQ(p.rows.size(), 3u);
+  EXPECT_EQ(p.trials, 4);
+  EXPECT_EQ(p.criterion, "d");
+  EXPECT_EQ(p.parameters.size(), 24u);  // the identifiable set of the paper's model
+  // The study's noise, uniform [0, 1] mm, less its mean: an offset would hide the difference.
+  EXPECT_EQ(p.noise, NoiseModel::uniform(-0.5, 0.5).describe());
+  EXPECT_DOUBLE_EQ(noiseMean(centeredNoise(o.noise)), 0.0);
+  for (const PlanningComparisonRow& row : p.rows) {
+    EXPECT_EQ(row.random_unusable, 0) << row.poses;
+    EXPECT_EQ(row.planned_unusable, 0) << row.poses;
+    // Calibrated models are far closer to the true robot than the nominal one.
+    EXPECT_LT(row.random_mean_mm, 0.6 * p.uncalibrated_mean_mm) << row.poses;
+    EXPECT_LT(row.planned_mean_mm, 0.6 * p.uncalibrated_mean_mm) << row.poses;
+  }
+  const PlanningComparisonRow& few = p.rows.front();
+  const PlanningComparisonRow& many = p.rows.back();
+  EXPECT_EQ(few.poses, 10);
+  EXPECT_EQ(many.poses, 30);
+  // With few poses, planned ones are clearly better and vary less from trial to trial; with more
+  // poses both get better.
+  EXPECT_LT(few.planned_mean_mm, 0.85 * few.random_mean_mm);
+  EXPECT_LT(few.planned_spread_mm, few.random_spread_mm);
+  EXPECT_GT(few.planned_log_det, few.random_log_det);
+  EXPECT_LT(many.planned_mean_mm, few.planned_mean_mm);
+  EXPECT_LT(many.random_mean_mm, few.random_mean_mm);
+  const int matching = p.plannedPosesMatching(30);
+  EXPECT_GE(matching, 10);
+  EXPECT_LE(matching, 30);
+
+  // It is comparePlannedWithRandom with the options the study derives: the same numbers.
+  const PlanningComparisonOptions c = planningComparisonOptions(o);
+  EXPECT_EQ(c.seed, o.seed);
+  EXPECT_EQ(c.validation_poses, o.validation_poses);
+  EXPECT_EQ(c.plan.candidates, 300);
+  const PlanningComparisonResult direct = comparePlannedWithRandom(paperModel(), c);
+  ASSERT_EQ(direct.rows.size(), p.rows.size());
+  for (size_t i = 0; i < p.rows.size(); ++i) {
+    EXPECT_EQ(direct.rows[i].random_mean_mm, p.rows[i].random_mean_mm);
+    EXPECT_EQ(direct.rows[i].planned_mean_mm, p.rows[i].planned_mean_mm);
+  }
+
+  // Fig. 6 and the reports.
+  const std::vector<StudyFigure> figures = studyFigures(r);
+  ASSERT_FALSE(figures.empty());
+  const StudyFigure& fig6 = figures.back();
+  EXPECT_EQ(fig6.name, "fig6_planned_vs_random");
+  EXPECT_NO_THROW(fig6.figure.validate());
+  EXPECT_EQ(fig6.figure.title.rfind("Fig. 6", 0), 0u) << fig6.figure.title;
+  ASSERT_GE(fig6.figure.series.size(), 2u);
+  EXPECT_EQ(fig6.figure.series[0].name, "random poses");
+  EXPECT_EQ(fig6.figure.series[0].y.front(), few.random_mean_mm);
+  EXPECT_EQ(fig6.figure.series[1].y.front(), few.planned_mean_mm);
+  EXPECT_EQ(fig6.figure.series[1].y_error.front(), few.planned_spread_mm);
+
+  const nlohmann::json j = toJson(r, paperModel());
+  ASSERT_TRUE(j["planning"].is_object());
+  ASSERT_EQ(j["planning"]["rows"].size(), 3u);
+  EXPECT_EQ(j["planning"]["rows"][0]["poses"], 10);
+  EXPECT_DOUBLE_EQ(j["planning"]["rows"][0]["random_mean_mm"].get<double>(), few.random_mean_mm);
+  EXPECT_DOUBLE_EQ(j["planning"]["rows"][0]["planned_mean_mm"].get<double>(), few.planned_mean_mm);
+  EXPECT_EQ(j["planning"]["planned_poses_matching_30_random"], matching);
+  EXPECT_EQ(j["planning"]["reference_random_poses"], 30);
+  EXPECT_EQ(j["options"]["planning"]["pose_counts"], nlohmann::json({10, 20, 30}));
+  EXPECT_EQ(j["options"]["planning"]["noise"], p.noise);
+
+  const std::string summary = summaryText(r, paperModel());
+  EXPECT_NE(summary.find("Planned against random poses (Fig. 6"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("planned poses needed to match 30 random poses: " +
+                         std::to_string(matching) + " ("),
+            std::string::npos)
+      << summary;
+}
+
+TEST(Study, WithoutThePlanningComparisonThereIsNoFigureSix) {
+  const StudyResult r = runStudy(paperModel(), smallOptions());
+  EXPECT_FALSE(r.planning.has_value());
+  for (const StudyFigure& f : studyFigures(r)) EXPECT_NE(f.name, "fig6_planned_vs_random");
+  EXPECT_TRUE(toJson(r, paperModel())["planning"].is_null());
+  EXPECT_EQ(summaryText(r, paperModel()).find("Fig. 6"), std::string::npos);
+}
+
 TEST(Study, InvalidOptionsAreRejected) {
   StudyOptions o;
   o.poses = 0;
@@ -255,6 +362,17 @@ TEST(Study, InvalidOptionsAreRejected) {
   o.identifiability.condition_threshold = 0.5;
   EXPECT_THROW(o.validate(), InputError);
   EXPECT_THROW(runStudy(paperModel(), o), InputError);
+  o = StudyOptions();
+  o.planning.pose_counts = {20, 10};
+  EXPECT_THROW(o.validate(), InputError);
+  o = StudyOptions();
+  o.planning.trials = 0;
+  EXPECT_THROW(o.validate(), InputError);
+  o = StudyOptions();
+  o.planning.candidates = 20;  // fewer than the 30 poses to choose
+  EXPECT_THROW(o.validate(), InputError);
+  o.planning.run = false;  // not run: not checked
+  EXPECT_NO_THROW(o.validate());
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "kincal/builtin_models.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
+#include "kincal/io/urdf.hpp"
 #include "kincal/jacobian.hpp"
 #include "kincal/model_lint.hpp"
 
@@ -16,8 +17,10 @@ namespace kincal::cli {
 
 void warn(const std::string& message) { fmt::print(stderr, "kincal: warning: {}\n", message); }
 
-KinematicModel loadModelForCli(const std::string& name_or_path) {
-  KinematicModel model = loadModel(name_or_path);
+KinematicModel loadModelForCli(const std::string& name_or_path, const UrdfImportOptions& options) {
+  const bool urdf = name_or_path.size() > 5 &&
+                    name_or_path.compare(name_or_path.size() - 5, 5, ".urdf") == 0;
+  KinematicModel model = urdf ? readUrdf(name_or_path, options) : loadModel(name_or_path);
   for (const LintWarning& w : lintModel(model)) warn(model.name + ": " + w.message);
   return model;
 }
@@ -40,9 +43,9 @@ CsvUnits csvUnitsFromOptions(const std::string& angle_unit, const std::string& l
 }
 
 MeasurementSet readMeasurementsForCli(const std::string& path, const KinematicModel& model,
-                                      const CsvUnits& units) {
+                                      const CsvOptions& options) {
   std::vector<InputWarning> warnings;
-  MeasurementSet data = readMeasurementCsv(path, model, units, &warnings);
+  MeasurementSet data = readMeasurementCsv(path, model, options, &warnings);
   for (const InputWarning& w : warnings) fmt::print(stderr, "kincal: {}\n", w.format());
   return data;
 }

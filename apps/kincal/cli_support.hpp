@@ -7,6 +7,7 @@
 
 #include "kincal/identifiability.hpp"
 #include "kincal/io/measurement_csv.hpp"
+#include "kincal/io/urdf.hpp"
 #include "kincal/kinematic_model.hpp"
 
 namespace kincal::cli {
@@ -18,15 +19,17 @@ constexpr int kExitInput = 2;      ///< a file or argument cannot be used (file:
 constexpr int kExitNumerical = 3;  ///< the computation ran but its result must not be used
 constexpr int kExitInternal = 4;   ///< a bug: please report it
 
-/// Loads a model by built-in name or file and prints its lint warnings to stderr.
-KinematicModel loadModelForCli(const std::string& name_or_path);
+/// Loads a model by built-in name, YAML file or URDF file (.urdf: the chain from the root to
+/// the single leaf) and prints its lint warnings to stderr.
+KinematicModel loadModelForCli(const std::string& name_or_path,
+                               const UrdfImportOptions& urdf = UrdfImportOptions());
 
 /// Parses --angle-unit / --length-unit values ("" = not given). Throws InputError.
 CsvUnits csvUnitsFromOptions(const std::string& angle_unit, const std::string& length_unit);
 
 /// Reads a measurement file and prints its warnings to stderr.
 MeasurementSet readMeasurementsForCli(const std::string& path, const KinematicModel& model,
-                                      const CsvUnits& units);
+                                      const CsvOptions& options);
 
 /// Throws InputError when `output` names the same file as one of `inputs`: inputs are never
 /// overwritten.

@@ -1,17 +1,29 @@
 // kincal calibrate: identify a robot's parameter errors from measurements and write the
-// calibrated model.
+// calibrated model, its report, and the accuracy on poses the fit did not see.
 #include <fmt/core.h>
 
+#include <filesystem>
 #include <memory>
 
 #include "cli_support.hpp"
 #include "commands.hpp"
 #include "kincal/calibration_pipeline.hpp"
+#include "kincal/cross_validation.hpp"
 #include "kincal/error_statistics.hpp"
+#include "kincal/frame_registration.hpp"
 #include "kincal/input_error.hpp"
+#include "kincal/io/atomic_file.hpp"
+#include "kincal/io/calibration_report.hpp"
 #include "kincal/io/json_report.hpp"
 #include "kincal/io/model_yaml.hpp"
+#include "kincal/io/parameter_table.hpp"
+#include "kincal/io/urdf.hpp"
 #include "kincal/levenberg_marquardt.hpp"
+#include "kincal/measurement_residuals.hpp"
+#include "kincal/robust_loss.hpp"
+#include "kincal/suspicious_measurements.hpp"
+#include "kincal/uncertainty.hpp"
+#include "kincal/units.hpp"
 #ifdef KINCAL_HAVE_CERES
 #include "kincal/ceres_calibration.hpp"
 #endif
@@ -19,19 +31,34 @@
 namespace kincal::cli {
 namespace {
 
+/// Above this RMS error (mm) of the nominal model, the measurements are plainly in another
+/// frame than the model's world: --register auto finds the frames first.
+constexpr double kAutoRegisterRms_mm = 10.0;
+
 struct CalibrateOptions {
   std::string model = "irb140-paper";
   std::string data;
   std::string output;
   std::string json;
+  std::string report;
+  bool no_report = false;
   std::string validation;
+  std::string cross_validate = "auto";
+  std::string register_frames = "auto";
+  std::string robust = "none";
   double threshold = 100.0;
   std::string scaling = "paper";
   std::string solver = "kincal";
   bool no_reanalyze = false;
   SolverOptions solver_options;
-  std::vector<std::string> free, fixed;
-  std::string angle_unit, length_unit;
+  std::vector<std::string> free, fixed, only;
+  std::string angle_unit, length_unit, orientation;
+  std::vector<std::string> rename, instruments;
+  double sigma_position_mm = kDefaultSigmaPosition_mm;
+  double sigma_orientation_deg = kDefaultSigmaOrientation_rad * kRadToDeg;
+  std::string export_urdf, export_table;
+  UrdfImportOptions urdf;
+  std::string command_line;
 };
 
 CalibrationResult solve(const CalibrateOptions& o, const KinematicModel& model,
@@ -46,14 +73,151 @@ CalibrationResult solve(const CalibrateOptions& o, const KinematicModel& model,
 #endif
 }
 
+std::pair<std::string, std::string> splitAt(const std::string& text, char separator,
+                                            const std::string& option) {
+  const size_t at = text.find(separator);
+  if (at == std::string::npos || at == 0 || at + 1 == text.size()) {
+    throw InputError(option + " '" + text + "': expected NAME" + separator + "VALUE");
+  }
+  return {text.substr(0, at), text.substr(at + 1)};
+}
+
+double positiveNumber(const std::string& text, const std::string& what) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(v) && v > 0) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError(what + ": '" + text + "' is not a positive number");
+}
+
+CsvOptions csvOptionsFrom(const CalibrateOptions& o) {
+  CsvOptions csv(csvUnitsFromOptions(o.angle_unit, o.length_unit));
+  if (!o.orientation.empty()) {
+    csv.orientation = parseOrientationConvention(o.orientation);
+    if (!csv.orientation) {
+      throw InputError("--orientation '" + o.orientation +
+                       "' not understood; expected rpy, quaternion, axis-angle or matrix");
+    }
+  }
+  for (const std::string& r : o.rename) {
+    const auto [from, to] = splitAt(r, '=', "--rename");
+    csv.rename[from] = to;
+  }
+  csv.sigma_position_mm = positiveNumber(std::to_string(o.sigma_position_mm), "--sigma-position-mm");
+  csv.sigma_orientation_rad =
+      positiveNumber(std::to_string(o.sigma_orientation_deg), "--sigma-orientation-deg") *
+      kDegToRad;
+  for (const std::string& text : o.instruments) {
+    // NAME=POS_MM or NAME=POS_MM:ORI_DEG
+    const auto [name, values] = splitAt(text, '=', "--instrument");
+    InstrumentSigma sigma;
+    sigma.orientation_rad = csv.sigma_orientation_rad;
+    const size_t colon = values.find(':');
+    sigma.position_mm = positiveNumber(values.substr(0, colon), "--instrument " + name);
+    if (colon != std::string::npos) {
+      sigma.orientation_rad =
+          positiveNumber(values.substr(colon + 1), "--instrument " + name) * kDegToRad;
+    }
+    csv.instruments[name] = sigma;
+  }
+  return csv;
+}
+
+/// The parameters that place the frames: the base row, the tool rows and the targets.
+std::vector<int> frameParameters(const KinematicModel& model, const std::vector<int>& candidates) {
+  std::vector<int> out;
+  for (int k : candidates) {
+    for (const ChainRow& row : model.rows) {
+      const bool frame_row = row.name == "base" || row.name == "tool" ||
+                             row.name == "tool_rotation" || row.name.rfind("target.", 0) == 0;
+      if (frame_row && k >= row.first && k < row.first + row.count) out.push_back(k);
+    }
+  }
+  return out;
+}
+
+/// Parses --cross-validate: none, holdout[:FRACTION], kfold[:K], loo, auto.
+std::optional<CrossValidationOptions> crossValidationFrom(const std::string& text, int poses) {
+  std::string scheme = text;
+  std::string argument;
+  const size_t colon = text.find(':');
+  if (colon != std::string::npos) {
+    scheme = text.substr(0, colon);
+    argument = text.substr(colon + 1);
+  }
+  if (scheme == "none") return std::nullopt;
+  CrossValidationOptions cv;
+  if (scheme == "auto") {
+    if (poses < 10) return std::nullopt;
+    cv.scheme = CrossValidationScheme::kKFold;
+    cv.folds = 5;
+    return cv;
+  }
+  if (!parseCrossValidationScheme(scheme, &cv.scheme)) {
+    throw InputError("--cross-validate '" + text +
+                     "' not understood; expected none, auto, holdout[:FRACTION], kfold[:K] or loo");
+  }
+  if (!argument.empty()) {
+    if (cv.scheme == CrossValidationScheme::kKFold) {
+      cv.folds = static_cast<int>(positiveNumber(argument, "--cross-validate kfold"));
+    } else if (cv.scheme == CrossValidationScheme::kHoldOut) {
+      cv.holdout_fraction = positiveNumber(argument, "--cross-validate holdout");
+    } else {
+      throw InputError("--cross-validate loo takes no argument");
+    }
+  }
+  cv.validate();
+  return cv;
+}
+
+std::string accuracyLine(const std::string& label, const MeasurementErrors& before,
+                         const MeasurementErrors& after) {
+  const ErrorStatistics b = statisticsOf(before.position_mm);
+  const ErrorStatistics a = statisticsOf(after.position_mm);
+  std::string line = fmt::format(
+      "{}: position mean {:.4f} -> {:.4f} mm, rms {:.4f} -> {:.4f} mm, p95 {:.4f} -> {:.4f} mm, "
+      "max {:.4f} -> {:.4f} mm",
+      label, b.mean_mm, a.mean_mm, b.rms_mm, a.rms_mm, b.p95_mm, a.p95_mm, b.max_mm, a.max_mm);
+  const AngularErrorStatistics ob = orientationStatistics(before);
+  const AngularErrorStatistics oa = orientationStatistics(after);
+  if (oa.count > 0) {
+    line += fmt::format("; orientation mean {:.4f} -> {:.4f} deg, max {:.4f} -> {:.4f} deg",
+                        ob.mean_deg, oa.mean_deg, ob.max_deg, oa.max_deg);
+  }
+  return line + "\n";
+}
+
+nlohmann::json accuracyJson(const MeasurementErrors& before, const MeasurementErrors& after) {
+  nlohmann::json out = {{"before", toJson(statisticsOf(before.position_mm))},
+                        {"after", toJson(statisticsOf(after.position_mm))}};
+  if (orientationStatistics(after).count > 0) {
+    out["orientation_before_deg"] = toJson(orientationStatistics(before));
+    out["orientation_after_deg"] = toJson(orientationStatistics(after));
+  }
+  return out;
+}
+
 int runCalibrate(CalibrateOptions o) {
-  const KinematicModel model = loadModelForCli(o.model);
-  const CsvUnits units = csvUnitsFromOptions(o.angle_unit, o.length_unit);
-  const MeasurementSet data = readMeasurementsForCli(o.data, model, units);
+  KinematicModel model = loadModelForCli(o.model, o.urdf);
+  const CsvOptions csv = csvOptionsFrom(o);
+  // Targets named in the file but not in the model are added: their offsets are unknown.
+  for (const std::string& name : readTargetNames(o.data, csv)) {
+    if (findTarget(model, name) < 0) model = withTarget(model, name);
+  }
+  const MeasurementSet data = readMeasurementsForCli(o.data, model, csv);
   MeasurementSet validation;
-  if (!o.validation.empty()) validation = readMeasurementsForCli(o.validation, model, units);
-  refuseToOverwriteInputs(o.output, {o.model, o.data, o.validation});
-  if (!o.json.empty()) refuseToOverwriteInputs(o.json, {o.model, o.data, o.validation});
+  if (!o.validation.empty()) validation = readMeasurementsForCli(o.validation, model, csv);
+  const std::string report_dir =
+      o.no_report ? ""
+                  : (!o.report.empty()
+                         ? o.report
+                         : (std::filesystem::path(o.output).replace_extension("").string() +
+                            "-report"));
+  for (const std::string& out : {o.output, o.json, o.export_urdf, o.export_table}) {
+    if (!out.empty()) refuseToOverwriteInputs(out, {o.model, o.data, o.validation});
+  }
 
   IdentifiabilityOptions analysis_options;
   analysis_options.condition_threshold = o.threshold;
@@ -62,47 +226,99 @@ int runCalibrate(CalibrateOptions o) {
   }
   analysis_options.validate();
   o.solver_options.scaling = analysis_options.scaling;
+  o.solver_options.loss = parseRobustLoss(o.robust);
   o.solver_options.validate();
+  const std::optional<CrossValidationOptions> cv_options =
+      crossValidationFrom(o.cross_validate, data.size());
+  if (o.register_frames != "auto" && o.register_frames != "none" &&
+      o.register_frames != "world" && o.register_frames != "world+tool") {
+    throw InputError("--register '" + o.register_frames +
+                     "' not understood; expected auto, none, world or world+tool");
+  }
 
-  const std::vector<int> candidates = chooseCandidates(model, o.free, o.fixed);
-  IdentifiabilityResult analysis =
-      analyzePoses(model, configurations(data), candidates, analysis_options);
-  fmt::print("model {}: {} parameters; data {}: {} poses\n", model.name, parameterCount(model),
-             o.data, data.size());
-  fmt::print("{}", describeIdentifiability(analysis, o.threshold));
+  fmt::print("model {}: {} parameters; data {}: {} measurements, {} equations{}\n", model.name,
+             parameterCount(model), o.data, data.size(), residualRows(data),
+             hasOrientation(data) ? " (positions and orientations)" : "");
 
-  // Fewer equations than candidates: the analysis would keep only as many parameters as there
-  // are equations and the fit would pass through every point, saying nothing. Refuse.
-  const int equations = 3 * data.size();
-  CalibrationResult result;
+  // The frames in closed form, when the measurements are in a frame of their own.
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
+  std::optional<FrameEstimate> frames;
+  const double nominal_rms = statisticsOf(measurementErrors(model, zero, data).position_mm).rms_mm;
+  const bool do_register = o.register_frames == "world" || o.register_frames == "world+tool" ||
+                           (o.register_frames == "auto" && nominal_rms > kAutoRegisterRms_mm);
+  if (do_register) {
+    FrameRegistrationOptions registration;
+    registration.estimate_tool = o.register_frames != "world";
+    FrameEstimate estimate;
+    model = withRegisteredFrames(model, data, registration, &estimate);
+    frames = estimate;
+    if (!estimate.usable()) {
+      fmt::print(stderr, "kincal: error: the frames could not be found ({}): {}\n",
+                 frameStatusName(estimate.status), estimate.message);
+      return kExitNumerical;
+    }
+    fmt::print("frames found in closed form{}: rms {:.3f} -> {:.3f} mm\n",
+               o.register_frames == "auto" ? " (the nominal model is " +
+                                                 fmt::format("{:.1f}", nominal_rms) +
+                                                 " mm rms off: --register auto)"
+                                           : "",
+               estimate.initial.rms_mm, estimate.final.rms_mm);
+  } else if (hasOrientation(data)) {
+    model = withToolRotation(model, estimateToolRotation(model, data));
+  }
+  const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(model));
+
+  std::vector<int> candidates;
+  if (o.only.empty()) {
+    candidates = chooseCandidates(model, o.free, o.fixed);
+  } else {
+    if (!o.free.empty()) throw InputError("--only and --free cannot be used together");
+    // Exactly the parameters named, and the frames found in closed form, minus --fix.
+    std::vector<std::string> names = o.only;
+    if (frames || hasOrientation(data)) {
+      for (int k : frameParameters(model, defaultFreeParameters(model))) {
+        names.push_back(model.chain[static_cast<size_t>(k)].parameter_name);
+      }
+    }
+    KinematicModel none_free = model;
+    for (ElementaryTransform& t : none_free.chain) t.identify = false;
+    candidates = chooseCandidates(none_free, names, o.fixed);
+  }
+  const int equations = residualRows(data);
+  CalibrationRun run;
+  run.analysis = analyzeIdentifiability(model, weightedJacobian(model, data, start), candidates,
+                                        analysis_options);
+  fmt::print("{}", describeIdentifiability(run.analysis, o.threshold));
+
+  CalibrationResult& result = run.result;
   if (equations < static_cast<int>(candidates.size())) {
+    // Fewer equations than candidates: the analysis would keep only as many parameters as
+    // there are equations and the fit would pass through every point, saying nothing. Refuse.
     result.status = SolverStatus::kInvalidProblem;
     result.message = fmt::format(
-        "{} poses give {} equations, fewer than the {} candidate parameters; measure at least {} "
-        "poses (the paper recommends 2 to 3 times as many equations as parameters)",
+        "{} measurements give {} equations, fewer than the {} candidate parameters; measure at "
+        "least {} poses (the paper recommends 2 to 3 times as many equations as parameters)",
         data.size(), equations, candidates.size(), (candidates.size() + 2) / 3);
-    result.parameters = analysis.identifiable;
-    result.error = Eigen::VectorXd::Zero(parameterCount(model));
+    result.parameters = run.analysis.identifiable;
+    result.error = start;
   } else {
     if (o.solver == "kincal") {
       CalibrationRunOptions run_options;
       run_options.analysis = analysis_options;
       run_options.solver = o.solver_options;
       run_options.reanalyze_at_estimate = !o.no_reanalyze;
-      CalibrationRun run = runCalibration(model, data, candidates, run_options);
+      run = runCalibration(model, data, candidates, run_options);
       if (run.stages == 2) {
         fmt::print("re-analysis at the estimate changed the identifiable set; solved again:\n{}",
                    describeIdentifiability(run.analysis, o.threshold));
-        analysis = run.analysis;
       }
-      result = std::move(run.result);
     } else {
-      result = solve(o, model, data, analysis.identifiable);
+      result = solve(o, model, data, run.analysis.identifiable);
     }
-    if (equations < 2 * static_cast<int>(analysis.identifiable.size())) {
+    if (equations < 2 * static_cast<int>(run.analysis.identifiable.size())) {
       warn(fmt::format("only {} equations for {} parameters: the fit will follow the noise; "
                        "the paper recommends 2 to 3 times as many equations as parameters",
-                       equations, analysis.identifiable.size()));
+                       equations, run.analysis.identifiable.size()));
     }
   }
   fmt::print("{}", result.briefReport());
@@ -111,10 +327,13 @@ int runCalibrate(CalibrateOptions o) {
   report["command"] = "calibrate";
   report["model"] = model.name;
   report["data"] = o.data;
-  report["poses"] = data.size();
+  report["measurements"] = data.size();
+  report["equations"] = equations;
   report["solver"] = o.solver;
+  report["robust_loss"] = robustLossName(o.solver_options.loss);
   report["parameters"] = parametersToJson(model);
-  report["identifiability"] = toJson(analysis);
+  if (frames) report["frames"] = toJson(*frames, model);
+  report["identifiability"] = toJson(run.analysis);
   report["calibration"] = toJson(result, model);
 
   if (!result.usable()) {
@@ -127,32 +346,124 @@ int runCalibrate(CalibrateOptions o) {
     warn("the solver stopped at its iteration limit before converging; the model is the best "
          "found so far");
   }
-  fmt::print("identified parameters:\n");
-  for (int k : result.parameters) {
+
+  CalibrationReport human;
+  human.command_line = o.command_line;
+  human.data_file = o.data;
+  human.model = model;
+  human.data = data;
+  human.run = run;
+  human.robust_loss = robustLossName(o.solver_options.loss);
+  human.frames = frames;
+  human.fitted = {"fitted poses", measurementErrors(model, start, data),
+                  measurementErrors(model, result.error, data)};
+  fmt::print("{}", accuracyLine("fitted poses", human.fitted.before, human.fitted.after));
+  report["fitted"] = accuracyJson(human.fitted.before, human.fitted.after);
+
+  human.uncertainty = estimateUncertainty(model, data, result);
+  report["uncertainty"] = toJson(human.uncertainty);
+  fmt::print("identified parameters{}:\n",
+             human.uncertainty.usable() ? " (+- one standard error)" : "");
+  for (size_t i = 0; i < result.parameters.size(); ++i) {
+    const int k = result.parameters[i];
     const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
-    fmt::print("  {:<14} {:>+14.6f} {}\n", t.parameter_name, result.error[k],
+    const std::string sigma =
+        human.uncertainty.usable()
+            ? fmt::format(" +- {:.6f}", human.uncertainty.sigmas[i].standard_error)
+            : "";
+    fmt::print("  {:<18} {:>+14.6f}{} {}\n", t.parameter_name, result.error[k], sigma,
                parameterUnit(t.motion));
   }
-  if (!o.validation.empty()) {
-    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
-    const ErrorStatistics before = positionErrors(model, zero, validation);
-    const ErrorStatistics after = positionErrors(model, result.error, validation);
-    fmt::print("validation {} ({} poses, not used for fitting): mean {:.4f} -> {:.4f} mm, "
-               "rms {:.4f} -> {:.4f} mm, max {:.4f} -> {:.4f} mm\n",
-               o.validation, validation.size(), before.mean_mm, after.mean_mm, before.rms_mm,
-               after.rms_mm, before.max_mm, after.max_mm);
-    report["validation"] = {{"data", o.validation},
-                            {"before", toJson(before)},
-                            {"after", toJson(after)},
-                            {"errors_are", "norms of measured minus modelled TCP positions"}};
+  if (!human.uncertainty.usable()) warn("no standard errors: " + human.uncertainty.message);
+
+  human.suspicious = findSuspiciousMeasurements(model, result.error, data);
+  report["suspicious_measurements"] = toJson(human.suspicious);
+  for (const SuspiciousMeasurement& s : human.suspicious) {
+    warn(fmt::format("{}:{}: suspicious measurement: residual {:.3g} sigma, {:.1f} times the "
+                     "median ({:.3f} mm){}",
+                     o.data, s.source_line, s.weighted_sigma, s.ratio_to_median,
+                     s.position_error_mm,
+                     o.solver_options.loss.loss == RobustLoss::kNone
+                         ? "; --robust cauchy would let it count less"
+                         : ""));
   }
+
+  if (!o.validation.empty()) {
+    human.validation = AccuracyComparison{"validation " + o.validation,
+                                          measurementErrors(model, start, validation),
+                                          measurementErrors(model, result.error, validation)};
+    fmt::print("{}", accuracyLine("validation " + o.validation + " (not used for fitting)",
+                                  human.validation->before, human.validation->after));
+    report["validation"] = accuracyJson(human.validation->before, human.validation->after);
+    report["validation"]["data"] = o.validation;
+  }
+
+  if (cv_options && o.solver == "kincal") {
+    SolverOptions solver = o.solver_options;
+    const FitFunction calibrated_fit =
+        makeCalibrationFit(model, candidates, analysis_options, solver, start);
+    const FitFunction frames_fit = makeCalibrationFit(model, frameParameters(model, candidates),
+                                                      analysis_options, solver, start);
+    FittedModel nominal;
+    nominal.ok = true;
+    nominal.model = model;
+    nominal.error = start;
+    human.cross_validation = crossValidate(data, *cv_options, calibrated_fit, {}, nominal);
+    if (!frameParameters(model, candidates).empty()) {
+      human.cross_validation_frames_only = crossValidate(data, *cv_options, frames_fit, {}, nominal);
+    }
+    const CrossValidationResult& cv = *human.cross_validation;
+    std::string line = fmt::format("cross-validation ({}, {} folds), error on held-out poses:",
+                                   crossValidationSchemeName(cv.scheme), cv.fold_count);
+    if (human.cross_validation_frames_only && human.cross_validation_frames_only->usable()) {
+      const CrossValidationResult& f = *human.cross_validation_frames_only;
+      line += fmt::format(" frames only rms {:.4f} mm, max {:.4f} mm ->", f.after.rms_mm,
+                          f.after.max_mm);
+    }
+    if (cv.usable()) {
+      line += fmt::format(" calibrated rms {:.4f} mm, max {:.4f} mm", cv.after.rms_mm,
+                          cv.after.max_mm);
+      if (cv.orientation_after.count > 0) {
+        line += fmt::format(" (orientation rms {:.4f} deg)", cv.orientation_after.rms_deg);
+      }
+    } else {
+      line += " failed: " + cv.message;
+    }
+    fmt::print("{}\n", line);
+    report["cross_validation"] = toJson(cv);
+    if (human.cross_validation_frames_only) {
+      report["cross_validation_frames_only"] = toJson(*human.cross_validation_frames_only);
+    }
+  }
+
   KinematicModel calibrated = withCorrections(model, result.error);
   calibrated.name = model.name + "-calibrated";
   calibrated.description = "calibrated from " + o.data + " (" + std::to_string(data.size()) +
-                           " poses); " + model.description;
+                           " measurements); " + model.description;
   writeModelYaml(calibrated, o.output);
+  human.outputs.push_back(o.output);
+  if (!o.export_urdf.empty()) {
+    writeUrdf(calibrated, o.export_urdf);
+    human.outputs.push_back(o.export_urdf);
+  }
+  if (!o.export_table.empty()) {
+    const bool as_csv = std::filesystem::path(o.export_table).extension() == ".csv";
+    writeFileAtomically(o.export_table,
+                        parameterTable(model, result.error,
+                                       as_csv ? TableFormat::kCsv : TableFormat::kMarkdown));
+    human.outputs.push_back(o.export_table);
+  }
+  if (!o.json.empty()) human.outputs.push_back(o.json);
+  if (!report_dir.empty()) {
+    writeCalibrationReport(human, report_dir);
+    report["report"] = (std::filesystem::path(report_dir) / "report.md").string();
+  }
   if (!o.json.empty()) writeJson(report, o.json);
   fmt::print("calibrated model: {}\n", o.output);
+  for (size_t i = 1; i < human.outputs.size(); ++i) fmt::print("wrote {}\n", human.outputs[i]);
+  if (!report_dir.empty()) {
+    fmt::print("report: {}\n", (std::filesystem::path(report_dir) / "report.md").string());
+  }
   return kExitOk;
 }
 
@@ -161,13 +472,52 @@ int runCalibrate(CalibrateOptions o) {
 CommandRunner addCalibrateCommand(CLI::App& app) {
   auto o = std::make_shared<CalibrateOptions>();
   CLI::App* sub = app.add_subcommand(
-      "calibrate", "Identify parameter errors from measurements; write the calibrated model");
-  sub->add_option("--model", o->model, "Built-in model name or model file")->capture_default_str();
+      "calibrate",
+      "Identify parameter errors from measurements; write the calibrated model and a report");
+  sub->add_option("--model", o->model, "Built-in model name, model YAML or URDF file")
+      ->capture_default_str();
   sub->add_option("--data", o->data, "Measurement CSV")->required();
+  sub->add_option("--urdf-base", o->urdf.base_link,
+                  "With a URDF model: the link the chain starts at (default: the root)");
+  sub->add_option("--urdf-tip", o->urdf.tip_link,
+                  "With a URDF model: the link the chain ends at (default: the only leaf)");
   sub->add_option("-o,--output", o->output, "Calibrated model YAML to write")->required();
   sub->add_option("--json", o->json, "Write the full report as JSON");
+  sub->add_option("--report", o->report,
+                  "Folder of the Markdown report with figures (default: OUTPUT without .yaml, "
+                  "then -report)");
+  sub->add_flag("--no-report", o->no_report, "Write no Markdown report");
   sub->add_option("--validation", o->validation,
                   "Measurement CSV of poses not used for fitting, to report accuracy on");
+  sub->add_option("--cross-validate", o->cross_validate,
+                  "Accuracy on held-out poses: none, auto (kfold:5 from 10 measurements), "
+                  "holdout[:FRACTION], kfold[:K] or loo")
+      ->capture_default_str();
+  sub->add_option("--register", o->register_frames,
+                  "Find the frames in closed form first: auto (when the nominal model is over "
+                  "10 mm rms off), none, world, world+tool")
+      ->capture_default_str();
+  sub->add_option("--robust", o->robust,
+                  "Loss: none (least squares), huber[:C] or cauchy[:C], C in sigmas (default 3)")
+      ->capture_default_str();
+  sub->add_option("--sigma-position-mm", o->sigma_position_mm,
+                  "Standard deviation of each measured coordinate, where the file states none")
+      ->capture_default_str();
+  sub->add_option("--sigma-orientation-deg", o->sigma_orientation_deg,
+                  "Standard deviation of each orientation component, where the file states none")
+      ->capture_default_str();
+  sub->add_option("--instrument", o->instruments,
+                  "Standard deviations of an instrument named in the file's instrument column: "
+                  "NAME=POS_MM or NAME=POS_MM:ORI_DEG (repeatable)");
+  sub->add_option("--orientation", o->orientation,
+                  "Convention of rx, ry, rz columns: rpy, quaternion, axis-angle or matrix");
+  sub->add_option("--rename", o->rename,
+                  "Read a column under another name: FILE_HEADER=KINCAL_HEADER, comma-separated")
+      ->delimiter(',');
+  sub->add_option("--export-urdf", o->export_urdf,
+                  "Also write the calibrated model as URDF (corrections in the joint origins)");
+  sub->add_option("--export-table", o->export_table,
+                  "Also write the parameter table (.md Markdown, .csv CSV)");
   sub->add_option("--threshold", o->threshold, "Remove parameters while k(J) is above this")
       ->capture_default_str();
   sub->add_option("--scaling", o->scaling, "Column scaling: paper, unit-norm or none")
@@ -183,6 +533,10 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--free", o->free, "Parameters to add to the model's free set")->delimiter(',');
   sub->add_option("--fix", o->fixed, "Parameters to hold at nominal")->delimiter(',');
+  sub->add_option("--only", o->only,
+                  "Identify only these parameters (and the frames, when found in closed form); "
+                  "a smaller model for few or noisy measurements")
+      ->delimiter(',');
   sub->add_option("--angle-unit", o->angle_unit, "Unit of joint columns without one: deg or rad");
   sub->add_option("--length-unit", o->length_unit, "Unit of length columns without one: mm or m");
   return [o] { return runCalibrate(*o); };

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "kincal/error_statistics.hpp"
+#include "kincal/measurement_residuals.hpp"
 #include "kincal/identifiability.hpp"
 #include "kincal/kinematic_model.hpp"
 #include "kincal/levenberg_marquardt.hpp"
@@ -69,12 +70,13 @@ struct FittedModel {
 /// Fits a model to the training poses.
 using FitFunction = std::function<FittedModel(const MeasurementSet& training)>;
 
-/// TCP position (mm, world frame) that a fitted model predicts at joint values q.
+/// Pose (mm, world frame) of the measured target that a fitted model predicts for a
+/// measurement (its joint values and target).
 using PredictFunction =
-    std::function<Eigen::Vector3d(const FittedModel& fitted, const Eigen::VectorXd& q)>;
+    std::function<Eigen::Isometry3d(const FittedModel& fitted, const Measurement& m)>;
 
-/// forwardKinematics(fitted.model, q, fitted.error).translation(): the default prediction.
-Eigen::Vector3d predictTcpPosition(const FittedModel& fitted, const Eigen::VectorXd& q);
+/// forwardKinematics(fitted.model, m.q, fitted.error, m.target): the default prediction.
+Eigen::Isometry3d predictTargetPose(const FittedModel& fitted, const Measurement& m);
 
 /// The poses of one fold and how its fit went.
 struct FoldResult {
@@ -97,6 +99,9 @@ struct HeldOutPose {
   double error_mm = 0.0;  ///< |residual_mm|
   /// |measured - predicted| of the `before` model (NaN when none was given), mm.
   double before_mm = 0.0;
+  /// Angle between measured and predicted orientation, deg; NaN when not measured.
+  double orientation_error_deg = 0.0;
+  double before_orientation_deg = 0.0;  ///< the same for the `before` model
 };
 
 /// How the cross-validation ended.
@@ -128,6 +133,9 @@ struct CrossValidationResult {
   /// Training errors: each successful fold's residuals on its own training poses, pooled (in
   /// k-fold a pose appears k - 1 times). What the fit achieves on data it has seen.
   ErrorStatistics training;
+  /// Held-out orientation errors (deg) before and after, of the poses measured in 6-D; count 0
+  /// when none is.
+  AngularErrorStatistics orientation_before, orientation_after;
 
   /// True when there are held-out errors.
   bool usable() const { return status != CrossValidationStatus::kAllFoldsFailed; }
@@ -149,9 +157,9 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
                                     const PredictFunction& predict = PredictFunction(),
                                     const std::optional<FittedModel>& before = std::nullopt);
 
-/// A fit that runs the whole calibration on the training poses: analyzeIdentifiability of
-/// `candidates` on their position Jacobian at `initial_error` (nominal when empty), then
-/// calibrate from `initial_error`. The fit fails when the solver's result is not usable.
+/// A fit that runs the whole calibration on the training poses (runCalibration: the analysis of
+/// `candidates` at `initial_error`, nominal when empty, the solve, and the re-analysis at the
+/// estimate). The fit fails when the solver's result is not usable.
 /// The identifiable set may differ from fold to fold; the message names its size.
 FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<int>& candidates,
                                const IdentifiabilityOptions& identifiability,

@@ -116,6 +116,27 @@ KinematicModel withToolOffset(const KinematicModel& model, const Eigen::Vector3d
 /// withToolOffset(withWorldFrame(model, frames.T_world_base), frames.tool_offset_mm).
 KinematicModel withFrames(const KinematicModel& model, const FrameEstimate& frames);
 
+/// The rotation from the frame before the tool row (the flange) to the measured frame, from
+/// 6-D measurements and the model's nominal geometry (its world frame already registered): the
+/// rotation nearest to the mean of R_world_flange,i^T R_measured,i. Throws InputError when no
+/// measurement has an orientation or the model has no base and tool rows.
+Eigen::Matrix3d estimateToolRotation(const KinematicModel& model, const MeasurementSet& data);
+
+/// The model with a row `tool_rotation` (Rx Ry Rz, parameters tool.rx, tool.ry, tool.rz, free)
+/// inserted before the tool row, holding `R_flange_tool`, and the tool offset re-expressed in
+/// the turned frame so that the TCP stays where it was. A model that has the row already gets
+/// its values replaced. Throws InputError when the model has no tool row.
+KinematicModel withToolRotation(const KinematicModel& model, const Eigen::Matrix3d& R_flange_tool);
+
+/// The unknown frames of a measurement set found in closed form and written into the model:
+/// the world frame and the tool offset (estimateWorldAndTool), the tool orientation when the
+/// data has orientations (a tool_rotation row is added when needed), and the offset of each of
+/// the model's targets, from that target's measurements alone. `frames` receives the estimate
+/// of the target measured most (of the TCP when there are no targets). Throws InputError as
+/// estimateWorldAndTool does; returns the model unchanged when the estimate is not usable.
+KinematicModel withRegisteredFrames(const KinematicModel& model, const MeasurementSet& data,
+                                    const FrameRegistrationOptions& options, FrameEstimate* frames);
+
 /// Transform of the model's base row at its nominal values (zero error). Throws InputError when
 /// the model has no such base row.
 Eigen::Isometry3d baseRowTransform(const KinematicModel& model);

@@ -57,7 +57,7 @@ struct StudyPlanningOptions {
   /// Numbers of poses compared; 30 (the paper's campaign) is the reference of "planned poses
   /// needed to match 30 random poses".
   std::vector<int> pose_counts = {10, 12, 15, 18, 21, 24, 27, 30};
-  int trials = 4;        ///< true robots (and candidate pools) averaged over
+  int trials = 6;        ///< true robots (and candidate pools) averaged over
   int candidates = 500;  ///< candidate pool of each trial, the planner's choice set
   PlanCriterion criterion = PlanCriterion::kD;
   int random_restarts = 1;  ///< further descents of the planner from random starts

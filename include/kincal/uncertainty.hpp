@@ -91,7 +91,10 @@ struct ParameterUncertainty {
   /// sqrt(|b|^2 / (3 m - p)): the noise per coordinate the residuals suggest (mm); 0 without
   /// degrees of freedom.
   double sigma_from_residuals_mm = 0.0;
-  double sigma_mm = 0.0;     ///< the sigma the covariance is scaled with (mm)
+  /// The sigma the covariance is scaled with (mm). With the measurements' own standard
+  /// deviations (anything but the default 1 mm), the rows are in sigmas and this is the factor
+  /// on the stated standard deviations: near 1 when they are right.
+  double sigma_mm = 0.0;
   bool sigma_known = false;  ///< true: sigma_mm is the instrument's, given in the options
   /// Condition number of the column-scaled Jacobian at the solution (the paper's k(J)).
   double condition = 0.0;

@@ -24,6 +24,11 @@ nlohmann::json toJson(const ErrorStatistics& stats) {
           {"max_mm", stats.max_mm},     {"rms_mm", stats.rms_mm},   {"p95_mm", stats.p95_mm}};
 }
 
+nlohmann::json toJson(const AngularErrorStatistics& stats) {
+  return {{"count", stats.count},     {"mean_deg", stats.mean_deg}, {"std_deg", stats.std_deg},
+          {"max_deg", stats.max_deg}, {"rms_deg", stats.rms_deg},   {"p95_deg", stats.p95_deg}};
+}
+
 nlohmann::json parametersToJson(const KinematicModel& model) {
   nlohmann::json out = nlohmann::json::array();
   for (size_t k = 0; k < model.chain.size(); ++k) {

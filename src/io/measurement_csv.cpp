@@ -69,8 +69,7 @@ std::string rotationFromQuaternion(double w, double x, double y, double z, Eigen
 /// The rotation closest to `M` (r11..r33) when M is one within kRotationMatrixTolerance. Returns
 /// what is wrong with M, or an empty string.
 std::string rotationFromMatrix(const Eigen::Matrix3d& M, Eigen::Matrix3d* R) {
-  const double deviation =
-      (M.transpose() * M - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double deviation = (M.transpose() * M - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (!(deviation <= kRotationMatrixTolerance)) {
     return fmt::format(
         "the matrix r11..r33 is not a rotation: an element of R^T R - I is {:.3g} in magnitude "
@@ -79,8 +78,8 @@ std::string rotationFromMatrix(const Eigen::Matrix3d& M, Eigen::Matrix3d* R) {
   }
   const double det = M.determinant();
   if (det < 0.0) {
-    return fmt::format(
-        "the matrix r11..r33 is a reflection (determinant {:.6g}), not a rotation", det);
+    return fmt::format("the matrix r11..r33 is a reflection (determinant {:.6g}), not a rotation",
+                       det);
   }
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
   *R = svd.matrixU() * svd.matrixV().transpose();
@@ -339,7 +338,7 @@ struct Column {
   /// For kOrientation: index among componentNames(convention). For sigma columns: x, y, z (0, 1,
   /// 2) or kAllComponents.
   int component = -1;
-  OrientationFamily family = OrientationFamily::kRollPitchYaw;               ///< kOrientation
+  OrientationFamily family = OrientationFamily::kRollPitchYaw;              ///< kOrientation
   OrientationConvention convention = OrientationConvention::kRollPitchYaw;  ///< kOrientation
   std::string unit;                ///< "deg", "rad", "mm" or "m"; empty for text and unitless
   double internal_per_unit = 1.0;  ///< rad or mm per one file unit
@@ -391,9 +390,10 @@ class CsvParser {
 
   static void checkSigmaOption(const std::string& what, double value, const char* unit) {
     if (std::isfinite(value) && value > 0.0) return;
-    throw InputError(fmt::format("option {} = {} {} is not a standard deviation; expected a finite "
-                                 "number greater than 0",
-                                 what, detail::formatDecimal(value), unit));
+    throw InputError(
+        fmt::format("option {} = {} {} is not a standard deviation; expected a finite "
+                    "number greater than 0",
+                    what, detail::formatDecimal(value), unit));
   }
 
   void checkOptions() const {
@@ -410,34 +410,31 @@ class CsvParser {
   void readDirectives(const std::vector<Line>& all, int header_line) {
     stated_ = options_.orientation;
     if (stated_) stated_by_ = "given as an option";
-    int directive_line = 0;
     for (const Line& line : all) {
       const std::optional<std::string> value = orientationDirective(line.text);
       if (!value) continue;
       const std::optional<OrientationConvention> convention = parseOrientationConvention(*value);
       if (line.number > header_line) {
         if (!convention) continue;  // a comment that happens to begin with "orientation:"
-        fail(line.number,
-             fmt::format("'{}' must come before the header (line {})", trim(line.text),
-                         header_line));
+        fail(line.number, fmt::format("'{}' must come before the header (line {})", trim(line.text),
+                                      header_line));
       }
-      if (!convention) {
-        fail(line.number, fmt::format("'{}': '{}' is not an orientation convention; expected "
-                                      "'# orientation: rpy', 'quaternion', 'axis-angle' or "
-                                      "'matrix'",
+      if (!convention) {  // a remark such as "# orientation: tool down"; say so, read on
+        warn(line.number, fmt::format("'{}' is read as a comment: '{}' is not an orientation "
+                                      "convention (rpy, quaternion, axis-angle or matrix)",
                                       trim(line.text), *value));
+        continue;
       }
-      if (directive_line > 0 && *convention != *stated_) {
+      if (stated_line_ > 0 && *convention != *stated_) {
         fail(line.number, fmt::format("'{}' contradicts line {}, which says {}", trim(line.text),
-                                      directive_line, conventionName(*stated_)));
+                                      stated_line_, conventionName(*stated_)));
       }
-      if (directive_line == 0 && stated_ && *convention != *stated_) {
+      if (stated_line_ == 0 && stated_ && *convention != *stated_) {
         fail(line.number,
              fmt::format("'{}' contradicts the orientation convention given as an option ({})",
                          trim(line.text), conventionName(*stated_)));
       }
       stated_ = convention;
-      directive_line = line.number;
       stated_line_ = line.number;
       stated_by_ = fmt::format("stated on line {}", line.number);
     }
@@ -503,8 +500,8 @@ class CsvParser {
                              : Quantity::kAngle;
       return true;
     }
-    const std::pair<const char*, int> sigmas[] = {{"x", 0}, {"y", 1}, {"z", 2},
-                                                  {"position", kAllComponents}};
+    const std::pair<const char*, int> sigmas[] = {
+        {"x", 0}, {"y", 1}, {"z", 2}, {"position", kAllComponents}};
     for (const auto& [axis, component] : sigmas) {
       if (name == std::string("sigma_") + axis) {
         column->kind = ColumnKind::kSigmaPosition;
@@ -579,12 +576,12 @@ class CsvParser {
     }
     const bool angle = column.quantity == Quantity::kAngle;
     if (!unit.empty()) {
-      const bool known = angle ? parseAngleUnit(unit).has_value() : parseLengthUnit(unit).has_value();
+      const bool known =
+          angle ? parseAngleUnit(unit).has_value() : parseLengthUnit(unit).has_value();
       if (!known) {
-        fail(line,
-             fmt::format("column {}: '{}' is not a unit for it; {}, so expected {}{} or {}{}",
-                         display(column), unit, quantityPhrase(column), base,
-                         angle ? "_deg" : "_mm", base, angle ? "_rad" : "_m"));
+        fail(line, fmt::format("column {}: '{}' is not a unit for it; {}, so expected {}{} or {}{}",
+                               display(column), unit, quantityPhrase(column), base,
+                               angle ? "_deg" : "_mm", base, angle ? "_rad" : "_m"));
       }
     }
     const std::optional<std::string> option =
@@ -599,12 +596,11 @@ class CsvParser {
                              angle ? "angle" : "length", *option));
     }
     if (unit.empty() && !option) {
-      fail(line,
-           fmt::format("column {} states no unit; name it {}{} or {}{}, or give the {} unit "
-                       "of columns without a suffix as an option (--{}-unit {})",
-                       display(column), base, angle ? "_deg" : "_mm", base, angle ? "_rad" : "_m",
-                       angle ? "angle" : "length", angle ? "angle" : "length",
-                       angle ? "deg|rad" : "mm|m"));
+      fail(line, fmt::format("column {} states no unit; name it {}{} or {}{}, or give the {} unit "
+                             "of columns without a suffix as an option (--{}-unit {})",
+                             display(column), base, angle ? "_deg" : "_mm", base,
+                             angle ? "_rad" : "_m", angle ? "angle" : "length",
+                             angle ? "angle" : "length", angle ? "deg|rad" : "mm|m"));
     }
     column.unit = unit.empty() ? *option : unit;
     column.internal_per_unit = angle ? radiansPer(*parseAngleUnit(column.unit))
@@ -628,16 +624,15 @@ class CsvParser {
           *stated_ != OrientationConvention::kAxisAngle) {
         fail(line, fmt::format("column {}: the orientation convention is {} ({}), which has no "
                                "column {}; expected {}",
-                               display(*column), conventionName(*stated_), stated_by_,
-                               column->base, joinQuoted(componentNames(*stated_))));
+                               display(*column), conventionName(*stated_), stated_by_, column->base,
+                               joinQuoted(componentNames(*stated_))));
       }
       column->convention = *stated_;
     } else {
-      column->convention = column->family == OrientationFamily::kQuaternion
-                               ? OrientationConvention::kQuaternion
-                           : column->family == OrientationFamily::kMatrix
-                               ? OrientationConvention::kMatrix
-                               : OrientationConvention::kRollPitchYaw;
+      column->convention =
+          column->family == OrientationFamily::kQuaternion ? OrientationConvention::kQuaternion
+          : column->family == OrientationFamily::kMatrix   ? OrientationConvention::kMatrix
+                                                           : OrientationConvention::kRollPitchYaw;
       if (stated_ && *stated_ != column->convention) {
         fail(line, fmt::format("column {} belongs to the {} convention, but the orientation "
                                "convention is {} ({}); expected {}",
@@ -648,11 +643,11 @@ class CsvParser {
     }
     for (const Column& earlier : columns_) {
       if (earlier.kind == ColumnKind::kOrientation && earlier.convention != column->convention) {
-        fail(line, fmt::format("columns {} and {} belong to two orientation conventions ({} and "
-                               "{}); a file states its orientation in one",
-                               display(earlier), display(*column),
-                               conventionName(earlier.convention),
-                               conventionName(column->convention)));
+        fail(line,
+             fmt::format("columns {} and {} belong to two orientation conventions ({} and "
+                         "{}); a file states its orientation in one",
+                         display(earlier), display(*column), conventionName(earlier.convention),
+                         conventionName(column->convention)));
       }
     }
   }
@@ -724,8 +719,7 @@ class CsvParser {
         }
         const bool sigma = column.kind == ColumnKind::kSigmaPosition ||
                            column.kind == ColumnKind::kSigmaOrientation;
-        const Column& specific =
-            sigma && column.component == kAllComponents ? earlier : column;
+        const Column& specific = sigma && column.component == kAllComponents ? earlier : column;
         fail(line.number, fmt::format("column {} duplicates column {} (both are {})",
                                       display(column), display(earlier), describe(specific)));
       }
@@ -804,9 +798,9 @@ class CsvParser {
                           column.component == static_cast<int>(k));
       }
       if (found) continue;
-      missing.push_back(angles ? fmt::format("'{}' ({}_deg or {}_rad)", names[k], names[k],
-                                             names[k])
-                               : "'" + names[k] + "'");
+      missing.push_back(angles
+                            ? fmt::format("'{}' ({}_deg or {}_rad)", names[k], names[k], names[k])
+                            : "'" + names[k] + "'");
     }
     if (missing.empty()) return;
     std::string all;
@@ -824,9 +818,8 @@ class CsvParser {
     for (const Column& column : columns_) {
       if (column.kind != kind) continue;
       if (!position && !convention_) {
-        fail(header_line,
-             fmt::format("column {} is {}, but the file has no orientation columns",
-                         display(column), describe(column)));
+        fail(header_line, fmt::format("column {} is {}, but the file has no orientation columns",
+                                      display(column), describe(column)));
       }
       any = true;
       if (column.component == kAllComponents) return;
@@ -894,11 +887,10 @@ class CsvParser {
       }
       double value = 0.0;
       if (field.empty()) {
-        fail(line.number,
-             fmt::format("column {} is empty; expected a number{}", display(column),
-                         column.kind == ColumnKind::kOrientation
-                             ? " (a file has an orientation on every row or on none)"
-                             : ""));
+        fail(line.number, fmt::format("column {} is empty; expected a number{}", display(column),
+                                      column.kind == ColumnKind::kOrientation
+                                          ? " (a file has an orientation on every row or on none)"
+                                          : ""));
       }
       if (!detail::parseDecimal(field, &value)) {
         fail(line.number, fmt::format("column {}: '{}' is not a number", display(column), field));
@@ -907,8 +899,8 @@ class CsvParser {
         fail(line.number,
              fmt::format("column {}: '{}' is not a finite number", display(column), field));
       }
-      const bool sigma = column.kind == ColumnKind::kSigmaPosition ||
-                         column.kind == ColumnKind::kSigmaOrientation;
+      const bool sigma =
+          column.kind == ColumnKind::kSigmaPosition || column.kind == ColumnKind::kSigmaOrientation;
       if (sigma && !(value > 0.0)) {
         fail(line.number, fmt::format("column {}: '{}' is not a standard deviation; expected a "
                                       "number greater than 0",
@@ -938,16 +930,15 @@ class CsvParser {
           break;
         case ColumnKind::kSigmaPosition:
         case ColumnKind::kSigmaOrientation: {
-          std::array<double, 3>& sigmas = column.kind == ColumnKind::kSigmaPosition
-                                              ? sigma_position
-                                              : sigma_orientation;
+          std::array<double, 3>& sigmas =
+              column.kind == ColumnKind::kSigmaPosition ? sigma_position : sigma_orientation;
           for (int k = 0; k < 3; ++k) {
             if (column.component == k || column.component == kAllComponents) {
               sigmas[static_cast<size_t>(k)] = internal;
             }
           }
-          (column.kind == ColumnKind::kSigmaPosition ? has_sigma_position
-                                                     : has_sigma_orientation) = true;
+          (column.kind == ColumnKind::kSigmaPosition ? has_sigma_position : has_sigma_orientation) =
+              true;
           break;
         }
         default:
@@ -970,7 +961,8 @@ class CsvParser {
       }
     }
     if (has_sigma_position) {
-      m.sigma_position_mm = Eigen::Vector3d(sigma_position[0], sigma_position[1], sigma_position[2]);
+      m.sigma_position_mm =
+          Eigen::Vector3d(sigma_position[0], sigma_position[1], sigma_position[2]);
     }
     if (has_sigma_orientation) {
       m.sigma_orientation_rad =
@@ -1079,9 +1071,9 @@ class CsvParser {
   const KinematicModel& model_;
   CsvOptions options_;
   std::vector<InputWarning>* warnings_;
-  std::optional<OrientationConvention> stated_;  ///< by option or `# orientation:` line
-  std::string stated_by_;                        ///< "stated on line 2", "given as an option"
-  int stated_line_ = 0;                          ///< the `# orientation:` line, if any
+  std::optional<OrientationConvention> stated_;      ///< by option or `# orientation:` line
+  std::string stated_by_;                            ///< "stated on line 2", "given as an option"
+  int stated_line_ = 0;                              ///< the `# orientation:` line, if any
   std::optional<OrientationConvention> convention_;  ///< of the orientation columns, if any
   std::vector<Column> columns_;
   std::map<PoseKey, int> pose_lines_;  ///< joint values, target, instrument -> first line

@@ -502,7 +502,18 @@ class ModelParser {
     const Entry* row_entry = findEntry(entries, "row");
     const std::string row_name = text(row_entry->value, "row name");
     const std::string where = "row '" + row_name + "'";
-    checkKeys(entries, {"row", "transforms"}, where);
+    checkKeys(entries, {"row", "target", "transforms"}, where);
+    int target = -1;
+    if (const Entry* target_entry = findEntry(entries, "target")) {
+      // A target fixed to the flange beyond the TCP (an SMR of a nest): the row's transforms
+      // are on the path to that target alone.
+      const std::string target_name = text(target_entry->value, "target name");
+      target = findTarget(model_, target_name);
+      if (target < 0) {
+        model_.targets.push_back(target_name);
+        target = static_cast<int>(model_.targets.size()) - 1;
+      }
+    }
     const Entry* transforms = findEntry(entries, "transforms");
     if (transforms == nullptr) {
       fail(row_entry->key_node,
@@ -516,6 +527,7 @@ class ModelParser {
     for (const YAML::Node& item : transforms->value) {
       context_line_ = lineOf(item);
       parseElementaryTransform(item, row_name, where);
+      model_.chain.back().target = target;
       ++row.count;
     }
     model_.rows.push_back(row);
@@ -796,7 +808,12 @@ void writeConventionRow(const KinematicModel& model, const ChainRow& row, std::s
 }
 
 void writeElementaryRow(const KinematicModel& model, const ChainRow& row, std::string* out) {
-  *out += "  - row: " + yamlText(row.name) + "\n    transforms:\n";
+  *out += "  - row: " + yamlText(row.name) + "\n";
+  const int target = row.count > 0 ? model.chain[static_cast<size_t>(row.first)].target : -1;
+  if (target >= 0) {
+    *out += "    target: " + yamlText(model.targets[static_cast<size_t>(target)]) + "\n";
+  }
+  *out += "    transforms:\n";
   for (int k = row.first; k < row.first + row.count; ++k) {
     const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
     std::string item = transformSymbol(t.motion, t.axis) + ": " + valueText(t.motion, t.nominal);

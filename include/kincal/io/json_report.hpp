@@ -14,11 +14,15 @@
 #include "kincal/identifiability.hpp"
 #include "kincal/kinematic_model.hpp"
 #include "kincal/levenberg_marquardt.hpp"
+#include "kincal/measurement_residuals.hpp"
 
 namespace kincal {
 
 /// {"count", "mean_mm", "std_mm", "max_mm", "rms_mm", "p95_mm"}.
 nlohmann::json toJson(const ErrorStatistics& stats);
+
+/// Orientation error statistics: count, mean_deg, std_deg, max_deg, rms_deg, p95_deg.
+nlohmann::json toJson(const AngularErrorStatistics& stats);
 
 /// The model's parameters: [{"index", "name", "unit", "nominal", "free_by_default"}].
 nlohmann::json parametersToJson(const KinematicModel& model);

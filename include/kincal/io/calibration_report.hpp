@@ -1,0 +1,63 @@
+// kincal: the calibration report a person reads, in Markdown with figures.
+//
+// A calibration writes its JSON for programs and this report for people: the model, what was
+// identifiable and why the rest was not, the parameters with their standard errors, residual
+// plots, and the accuracy before and after, on the fitted poses and on poses the fit did not
+// see (cross-validation, a validation file).
+//
+//   CalibrationReport report;            // filled by the caller from the run
+//   report.model = model; report.data = data; report.run = run; ...
+//   std::vector<std::string> files = writeCalibrationReport(report, "cell-report");
+//   // cell-report/report.md, cell-report/residuals.png, ...
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kincal/calibration_pipeline.hpp"
+#include "kincal/cross_validation.hpp"
+#include "kincal/frame_registration.hpp"
+#include "kincal/measurement_residuals.hpp"
+#include "kincal/suspicious_measurements.hpp"
+#include "kincal/uncertainty.hpp"
+
+namespace kincal {
+
+/// Accuracy of the model before and after calibration on one set of measurements.
+struct AccuracyComparison {
+  std::string label;  ///< "fitted poses", "validation file cell-check.csv"...
+  MeasurementErrors before;
+  MeasurementErrors after;
+};
+
+/// Everything a report shows. Optional parts are left out when empty.
+struct CalibrationReport {
+  std::string command_line;
+  std::string data_file;
+  KinematicModel model;  ///< the model calibrated (with the frames found, when registered)
+  MeasurementSet data;
+  CalibrationRun run;
+  std::string robust_loss = "none";
+  std::optional<FrameEstimate> frames;
+  ParameterUncertainty uncertainty;
+  std::vector<SuspiciousMeasurement> suspicious;
+  AccuracyComparison fitted;
+  std::optional<AccuracyComparison> validation;
+  /// Cross-validation of the frames alone (the baseline) and of the whole calibration.
+  std::optional<CrossValidationResult> cross_validation_frames_only;
+  std::optional<CrossValidationResult> cross_validation;
+  std::vector<std::string> outputs;  ///< files the calibration wrote (model, URDF, ...)
+};
+
+/// Writes `folder`/report.md and its figures (PNG and SVG by gnuplot, with their CSV data),
+/// creating the folder. Returns the paths written. Figures need gnuplot; without it the report
+/// is written and says which figures are missing.
+std::vector<std::string> writeCalibrationReport(const CalibrationReport& report,
+                                                const std::string& folder);
+
+/// The Markdown text alone (figures referred to by file name, not drawn).
+std::string calibrationReportMarkdown(const CalibrationReport& report,
+                                      const std::vector<std::string>& figures_drawn);
+
+}  // namespace kincal

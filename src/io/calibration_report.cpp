@@ -1,0 +1,365 @@
+#include "kincal/io/calibration_report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "kincal/input_error.hpp"
+#include "kincal/io/atomic_file.hpp"
+#include "kincal/io/gnuplot_figure.hpp"
+#include "kincal/io/parameter_table.hpp"
+
+namespace kincal {
+namespace {
+
+std::string number(double value, int digits = 3) {
+  if (!std::isfinite(value)) return "–";
+  return fmt::format("{:.{}f}", value, digits);
+}
+
+std::string accuracyRows(const std::string& label, const MeasurementErrors& before,
+                         const MeasurementErrors& after) {
+  const ErrorStatistics b = statisticsOf(before.position_mm);
+  const ErrorStatistics a = statisticsOf(after.position_mm);
+  std::string out = fmt::format("| {} | {} | {} → {} | {} → {} | {} → {} | {} → {} |\n", label,
+                                a.count, number(b.mean_mm), number(a.mean_mm), number(b.rms_mm),
+                                number(a.rms_mm), number(b.p95_mm), number(a.p95_mm),
+                                number(b.max_mm), number(a.max_mm));
+  return out;
+}
+
+std::string orientationRows(const std::string& label, const MeasurementErrors& before,
+                            const MeasurementErrors& after) {
+  const AngularErrorStatistics b = orientationStatistics(before);
+  const AngularErrorStatistics a = orientationStatistics(after);
+  if (a.count == 0) return "";
+  return fmt::format("| {} | {} | {} → {} | {} → {} | {} → {} | {} → {} |\n", label, a.count,
+                     number(b.mean_deg), number(a.mean_deg), number(b.rms_deg), number(a.rms_deg),
+                     number(b.p95_deg), number(a.p95_deg), number(b.max_deg), number(a.max_deg));
+}
+
+std::string crossValidationRows(const std::string& label, const CrossValidationResult& cv) {
+  if (!cv.usable()) return fmt::format("| {} | failed: {} | | | | |\n", label, cv.message);
+  std::string out = fmt::format("| {} | {} | {} | {} | {} | {} |\n", label, cv.after.count,
+                                number(cv.after.mean_mm), number(cv.after.rms_mm),
+                                number(cv.after.p95_mm), number(cv.after.max_mm));
+  return out;
+}
+
+// Per-pose position errors before and after, as bars.
+Figure residualFigure(const CalibrationReport& r) {
+  Figure f;
+  f.title = "Position error at each fitted pose";
+  f.subtitle = "|measured - modelled| before and after calibration";
+  f.x.label = "pose (row of the measurement file)";
+  f.y.label = "position error (mm)";
+  FigureSeries before, after;
+  before.name = "before (nominal geometry" + std::string(r.frames ? ", frames found)" : ")");
+  after.name = "after calibration";
+  before.style = after.style = SeriesStyle::kBoxes;
+  before.color = "#bbbbbb";
+  after.color = "#1f77b4";
+  for (int i = 0; i < r.data.size(); ++i) {
+    const double x = i + 1;
+    before.x.push_back(x);
+    after.x.push_back(x);
+    before.y.push_back(r.fitted.before.position_mm[static_cast<size_t>(i)]);
+    after.y.push_back(r.fitted.after.position_mm[static_cast<size_t>(i)]);
+  }
+  f.series = {before, after};
+  f.x.min = 0;
+  f.x.max = r.data.size() + 1;
+  f.y.min = 0;
+  return f;
+}
+
+// Held-out errors of each pose, frames alone against the whole calibration.
+Figure crossValidationFigure(const CrossValidationResult& frames, const CrossValidationResult& cv) {
+  Figure f;
+  f.title = "Error on poses the fit did not see (" + crossValidationSchemeName(cv.scheme) + ")";
+  f.subtitle = "each pose predicted by the model fitted without it";
+  f.x.label = "pose";
+  f.y.label = "held-out position error (mm)";
+  FigureSeries a, b;
+  a.name = "frames only (before)";
+  b.name = "calibrated (after)";
+  a.style = b.style = SeriesStyle::kLinesPoints;
+  a.color = "#d62728";
+  b.color = "#1f77b4";
+  for (const HeldOutPose& p : frames.poses) {
+    a.x.push_back(p.pose + 1);
+    a.y.push_back(p.error_mm);
+  }
+  for (const HeldOutPose& p : cv.poses) {
+    b.x.push_back(p.pose + 1);
+    b.y.push_back(p.error_mm);
+  }
+  f.series = {a, b};
+  f.y.min = 0;
+  return f;
+}
+
+Figure convergenceFigure(const CalibrationResult& result) {
+  Figure f;
+  f.title = "Convergence of Levenberg-Marquardt";
+  f.x.label = "iteration";
+  f.y.label = "position error on the fitted poses (mm)";
+  FigureSeries mean, max;
+  mean.name = "mean";
+  max.name = "max";
+  for (const IterationRecord& h : result.history) {
+    if (!h.accepted) continue;
+    mean.x.push_back(h.iteration);
+    mean.y.push_back(h.errors.mean_mm);
+    max.x.push_back(h.iteration);
+    max.y.push_back(h.errors.max_mm);
+  }
+  f.series = {mean, max};
+  f.y.min = 0;
+  return f;
+}
+
+Figure parameterFigure(const CalibrationReport& r) {
+  Figure f;
+  f.title = "Identified parameter errors with their standard errors";
+  f.subtitle = "value / sigma: beyond +-2 the error is clearly resolved";
+  f.x.label = "parameter (see the table)";
+  f.y.label = "identified error / its standard error";
+  FigureSeries s;
+  s.style = SeriesStyle::kBoxes;
+  s.color = "#2ca02c";
+  for (size_t i = 0; i < r.uncertainty.sigmas.size(); ++i) {
+    const ParameterSigma& p = r.uncertainty.sigmas[i];
+    s.x.push_back(static_cast<double>(i + 1));
+    s.y.push_back(p.standard_error > 0 ? p.value / p.standard_error : 0.0);
+    s.labels.push_back(p.name);
+  }
+  f.series = {s};
+  f.legend = "off";
+  f.extra_commands = {"set arrow from graph 0, first 2 to graph 1, first 2 nohead dt 2",
+                      "set arrow from graph 0, first -2 to graph 1, first -2 nohead dt 2"};
+  return f;
+}
+
+}  // namespace
+
+std::string calibrationReportMarkdown(const CalibrationReport& r,
+                                      const std::vector<std::string>& figures_drawn) {
+  const auto drawn = [&](const std::string& name) {
+    return std::find(figures_drawn.begin(), figures_drawn.end(), name) != figures_drawn.end();
+  };
+  const auto figure = [&](const std::string& name, const std::string& caption) {
+    if (!drawn(name)) return fmt::format("*(figure {} not drawn: gnuplot unavailable)*\n\n", name);
+    return fmt::format("![{}]({}.png)\n\n*{}*\n\n", caption, name, caption);
+  };
+  const CalibrationResult& result = r.run.result;
+  const IdentifiabilityResult& analysis = r.run.analysis;
+  std::string md;
+  md += fmt::format("# Calibration of {}\n\n", r.model.name);
+  md += fmt::format("- measurements: `{}`, {} measurements at {} residual rows{}\n", r.data_file,
+                    r.data.size(), residualRows(r.data),
+                    hasOrientation(r.data) ? " (positions and orientations)" : " (positions)");
+  if (!r.model.targets.empty()) {
+    std::string names;
+    for (const std::string& t : r.model.targets) names += (names.empty() ? "" : ", ") + t;
+    md += fmt::format("- targets on the flange: {}\n", names);
+  }
+  md += fmt::format("- solver: {} after {} iterations ({}); loss: {}\n", statusName(result.status),
+                    result.iterations, result.message, r.robust_loss);
+  if (!r.command_line.empty()) md += fmt::format("- command: `{}`\n", r.command_line);
+  md += "\n";
+
+  md += "## Accuracy\n\n";
+  md += "Position error |measured − modelled| in mm, before → after calibration.\n\n";
+  md += "| poses | count | mean | RMS | 95 % | max |\n|---|---:|---:|---:|---:|---:|\n";
+  md += accuracyRows(r.fitted.label, r.fitted.before, r.fitted.after);
+  if (r.validation) md += accuracyRows(r.validation->label, r.validation->before, r.validation->after);
+  md += "\n";
+  std::string orientation = orientationRows(r.fitted.label, r.fitted.before, r.fitted.after);
+  if (r.validation) {
+    orientation += orientationRows(r.validation->label, r.validation->before, r.validation->after);
+  }
+  if (!orientation.empty()) {
+    md += "Orientation error (angle between measured and modelled frames) in degrees:\n\n";
+    md += "| poses | count | mean | RMS | 95 % | max |\n|---|---:|---:|---:|---:|---:|\n";
+    md += orientation + "\n";
+  }
+  if (r.cross_validation) {
+    const CrossValidationResult& cv = *r.cross_validation;
+    md += fmt::format(
+        "### On poses the fit did not see ({}, {} folds)\n\n"
+        "Each pose is predicted by a model fitted without it. The baseline fits only the frames "
+        "(world → base, flange → target) with the nominal geometry, cross-validated alike.\n\n",
+        crossValidationSchemeName(cv.scheme), cv.fold_count);
+    md += "| model | poses | mean | RMS | 95 % | max |\n|---|---:|---:|---:|---:|---:|\n";
+    if (r.cross_validation_frames_only) {
+      md += crossValidationRows("frames only (before)", *r.cross_validation_frames_only);
+    }
+    md += crossValidationRows("calibrated (after)", cv);
+    md += "\n";
+    if (cv.orientation_after.count > 0) {
+      md += "Held-out orientation error (deg): ";
+      if (r.cross_validation_frames_only &&
+          r.cross_validation_frames_only->orientation_after.count > 0) {
+        const AngularErrorStatistics& b = r.cross_validation_frames_only->orientation_after;
+        md += fmt::format("frames only mean {} RMS {} max {}; ", number(b.mean_deg),
+                          number(b.rms_deg), number(b.max_deg));
+      }
+      md += fmt::format("calibrated mean {} RMS {} max {}.\n\n", number(cv.orientation_after.mean_deg),
+                        number(cv.orientation_after.rms_deg), number(cv.orientation_after.max_deg));
+    }
+    if (r.cross_validation_frames_only) {
+      md += figure("cross_validation", "Held-out position error of each pose, before and after");
+    }
+  }
+  md += figure("residuals", "Position error of each fitted pose, before and after");
+  md += figure("convergence", "Mean and maximum error during the iterations");
+
+  if (r.frames) {
+    md += "## Frames found in closed form\n\n";
+    md += fmt::format("Before the iterations, the world and tool frames were found by rigid "
+                      "registration: {} ({}).\n\n```\n{}```\n\n",
+                      frameStatusName(r.frames->status), r.frames->message,
+                      r.frames->briefReport());
+  }
+
+  md += "## Identifiability\n\n";
+  md += fmt::format(
+      "{} candidate parameters, {} identifiable; condition number of the scaled Jacobian "
+      "{:.3g} → {:.3g} (numerical rank {}, {} equations).\n\n",
+      analysis.candidates.size(), analysis.identifiable.size(), analysis.condition_initial,
+      analysis.condition_final, analysis.numerical_rank, analysis.equations);
+  if (!analysis.steps.empty()) {
+    md += "Removed, in order, and why:\n\n| parameter | k before → after | reason |\n|---|---|---|\n";
+    for (const EliminationStep& s : analysis.steps) {
+      md += fmt::format("| `{}` | {:.3g} → {:.3g} | {} |\n", s.name, s.condition_before,
+                        s.condition_after, s.explanation);
+    }
+    md += "\n";
+  }
+
+  md += "## Parameters\n\n";
+  if (r.uncertainty.usable()) {
+    md += fmt::format("Standard errors from the residuals and (JᵀJ)⁻¹ (σ = {:.4g}{}, {} degrees "
+                      "of freedom).\n\n",
+                      r.uncertainty.sigma_mm, r.uncertainty.sigma_known ? ", stated" : "",
+                      r.uncertainty.degrees_of_freedom);
+    md += "| # | parameter | nominal | identified error | ± σ | unit |\n|---:|---|---:|---:|---:|---|\n";
+    for (size_t i = 0; i < r.uncertainty.sigmas.size(); ++i) {
+      const ParameterSigma& p = r.uncertainty.sigmas[i];
+      md += fmt::format("| {} | `{}` | {:.6g} | {:+.6g} | {:.3g} | {} |\n", i + 1, p.name,
+                        r.model.chain[static_cast<size_t>(p.parameter)].nominal, p.value,
+                        p.standard_error, p.unit);
+    }
+    md += "\n";
+    if (!r.uncertainty.most_correlated.empty()) {
+      md += "Most correlated pairs: ";
+      for (size_t i = 0; i < std::min<size_t>(5, r.uncertainty.most_correlated.size()); ++i) {
+        const CorrelatedPair& c = r.uncertainty.most_correlated[i];
+        md += fmt::format("{}`{}`/`{}` {:+.3f}", i ? ", " : "", c.first_name, c.second_name,
+                          c.correlation);
+      }
+      md += ".\n\n";
+    }
+    md += figure("parameters", "Each identified error divided by its standard error");
+  } else {
+    md += fmt::format("No standard errors: {}.\n\n", r.uncertainty.message);
+    md += "| parameter | identified error | unit |\n|---|---:|---|\n";
+    for (int k : result.parameters) {
+      const ElementaryTransform& t = r.model.chain[static_cast<size_t>(k)];
+      md += fmt::format("| `{}` | {:+.6g} | {} |\n", t.parameter_name, result.error[k],
+                        parameterUnit(t.motion));
+    }
+    md += "\n";
+  }
+
+  md += "## Suspicious measurements\n\n";
+  if (r.suspicious.empty()) {
+    md += "None: no measurement's weighted residual exceeds 3 times the median.\n\n";
+  } else {
+    md += "Weighted residual more than 3 times the median: check these poses (a broken beam, a "
+          "wrong seat, a mistyped value).\n\n| line | residual (σ) | × median | position error (mm) |\n"
+          "|---:|---:|---:|---:|\n";
+    for (const SuspiciousMeasurement& s : r.suspicious) {
+      md += fmt::format("| {} | {:.3g} | {:.1f} | {:.3f} |\n", s.source_line, s.weighted_sigma,
+                        s.ratio_to_median, s.position_error_mm);
+    }
+    md += "\n";
+  }
+
+  md += "## Per-pose residuals\n\n| # | line | before (mm) | after (mm) |";
+  const bool oriented = hasOrientation(r.data);
+  if (oriented) md += " before (deg) | after (deg) |";
+  md += "\n|---:|---:|---:|---:|";
+  if (oriented) md += "---:|---:|";
+  md += "\n";
+  for (int i = 0; i < r.data.size(); ++i) {
+    const size_t k = static_cast<size_t>(i);
+    md += fmt::format("| {} | {} | {} | {} |", i + 1, r.data.measurements[k].source_line,
+                      number(r.fitted.before.position_mm[k]), number(r.fitted.after.position_mm[k]));
+    if (oriented) {
+      md += fmt::format(" {} | {} |", number(r.fitted.before.orientation_deg[k]),
+                        number(r.fitted.after.orientation_deg[k]));
+    }
+    md += "\n";
+  }
+  md += "\n";
+
+  md += "## The model\n\n";
+  md += fmt::format("`{}`: {} joints, {} parameters. {}\n\n", r.model.name, jointCount(r.model),
+                    parameterCount(r.model), r.model.description);
+  md += parameterTable(r.model, result.error) + "\n";
+  if (!r.outputs.empty()) {
+    md += "## Files written\n\n";
+    for (const std::string& o : r.outputs) md += "- `" + o + "`\n";
+    md += "\n";
+  }
+  return md;
+}
+
+std::vector<std::string> writeCalibrationReport(const CalibrationReport& r,
+                                                const std::string& folder) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw InputError("report: cannot create folder '" + folder + "': " + ec.message());
+  std::vector<std::string> written, drawn;
+  std::vector<std::pair<std::string, Figure>> figures;
+  figures.emplace_back("residuals", residualFigure(r));
+  figures.emplace_back("convergence", convergenceFigure(r.run.result));
+  if (r.uncertainty.usable() && !r.uncertainty.sigmas.empty()) {
+    figures.emplace_back("parameters", parameterFigure(r));
+  }
+  if (r.cross_validation && r.cross_validation_frames_only && r.cross_validation->usable() &&
+      r.cross_validation_frames_only->usable()) {
+    figures.emplace_back("cross_validation",
+                         crossValidationFigure(*r.cross_validation_frames_only, *r.cross_validation));
+  }
+  bool have_gnuplot = true;
+  try {
+    findGnuplot();
+  } catch (const InputError&) {
+    have_gnuplot = false;
+  }
+  for (const auto& [name, f] : figures) {
+    if (!have_gnuplot) break;
+    const RenderedFigure out = renderFigure(f, (std::filesystem::path(folder) / name).string());
+    drawn.push_back(name);
+    for (const std::string& p : {out.csv_path, out.script_path, out.png_path, out.svg_path}) {
+      if (!p.empty()) written.push_back(p);
+    }
+  }
+  const std::string md = (std::filesystem::path(folder) / "report.md").string();
+  writeFileAtomically(md, calibrationReportMarkdown(r, drawn));
+  written.push_back(md);
+  if (r.cross_validation) {
+    const std::string csv = (std::filesystem::path(folder) / "held_out_poses.csv").string();
+    writeFileAtomically(csv, heldOutPosesCsv(*r.cross_validation));
+    written.push_back(csv);
+  }
+  return written;
+}
+
+}  // namespace kincal

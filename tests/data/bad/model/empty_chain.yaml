@@ -1,0 +1,5 @@
+kincal_model: 1
+name: empty-chain
+units: {length: mm, angle: deg}
+joints: []
+chain: []

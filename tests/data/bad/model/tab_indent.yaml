@@ -1,0 +1,5 @@
+kincal_model: 1
+units: {length: mm, angle: deg}
+joints:
+	- {name: j1, type: revolute}
+chain: []

@@ -1,0 +1,18 @@
+<?xml version="1.0"?>
+<robot name="two_trees">
+  <link name="base"/>
+  <link name="arm"/>
+  <link name="table"/>
+  <link name="fixture"/>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/>
+    <child link="arm"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="clamp" type="fixed">
+    <parent link="table"/>
+    <child link="fixture"/>
+  </joint>
+</robot>
