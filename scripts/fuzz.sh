@@ -1,33 +1,79 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses with clang and runs each for SECONDS (default 60).
-# Seeds come from tests/data (good and bad inputs); crashes are written to build-fuzz/crashes/.
-# A longer run: scripts/fuzz.sh 3600
+# Builds the libFuzzer harnesses (tests/fuzz) with clang, ASan and UBSan, and runs each for
+# SECONDS (default 60):
+#
+#   scripts/fuzz.sh                  # 60 s per harness
+#   scripts/fuzz.sh 3600             # an hour per harness
+#   scripts/fuzz.sh 600 fuzz_urdf    # only the named harnesses
+#
+# Seeds: the good and bad inputs of tests/data and the built-in models; the corpus each harness
+# grows is kept in build-fuzz/corpus-<harness>/ and reused by the next run. Findings (crashes,
+# timeouts, out-of-memory) are written to build-fuzz/crashes/<harness>-*; reproduce one with
+#   build-fuzz/tests/fuzz/<harness> build-fuzz/crashes/<file>
+# The script fails when any harness found something. KINCAL_JOBS sets the build's parallelism.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
+shift || true
+harnesses=("$@")
+[ ${#harnesses[@]} -eq 0 ] && harnesses=(fuzz_measurement_csv fuzz_program_csv fuzz_model_yaml fuzz_urdf)
+jobs="${KINCAL_JOBS:-$(nproc)}"
+
+echo "fuzz: building the harnesses in build-fuzz (log: build-fuzz.log)"
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DKINCAL_FUZZ=ON -DKINCAL_BUILD_TESTS=OFF -DKINCAL_BUILD_BENCHMARKS=OFF \
-  -DKINCAL_SANITIZE=ON > build-fuzz.log
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_measurement_csv fuzz_model_yaml \
-  fuzz_program_csv fuzz_urdf >> build-fuzz.log
+  -DKINCAL_SANITIZE=ON > build-fuzz.log 2>&1 || { tail -30 build-fuzz.log >&2; exit 1; }
+cmake --build build-fuzz -j"$jobs" --target "${harnesses[@]}" >> build-fuzz.log 2>&1 ||
+  { tail -30 build-fuzz.log >&2; exit 1; }
 mkdir -p build-fuzz/crashes
-run() {
-  local harness="$1"; shift
-  local corpus="build-fuzz/corpus-$harness"
-  mkdir -p "$corpus"
-  for seed in "$@"; do [ -f "$seed" ] && cp "$seed" "$corpus/" ; done
-  echo "fuzz: $harness for ${seconds}s"
-  ./build-fuzz/tests/fuzz/"$harness" -max_total_time="$seconds" -max_len=8192 \
-    -artifact_prefix=build-fuzz/crashes/"$harness"- -print_final_stats=1 "$corpus" 2>&1 |
-    grep -E "^(stat::number_of_executed_units|stat::new_units_added|==|SUMMARY|.*ERROR)" || true
-  if ls build-fuzz/crashes/"$harness"-* >/dev/null 2>&1; then
-    echo "fuzz: $harness found a crash: $(ls build-fuzz/crashes/"$harness"-*)" >&2
-    return 1
-  fi
+
+shopt -s nullglob globstar
+seeds_for() {
+  case "$1" in
+    fuzz_measurement_csv) printf '%s\n' tests/data/**/*.csv ;;
+    fuzz_program_csv) printf '%s\n' tests/data/bad/program/*.csv tests/data/**/*.csv ;;
+    fuzz_model_yaml) printf '%s\n' data/models/*.yaml tests/data/**/*.yaml ;;
+    fuzz_urdf) printf '%s\n' tests/data/**/*.urdf ;;
+  esac
 }
-shopt -s nullglob
-run fuzz_measurement_csv tests/data/*.csv tests/data/bad/*.csv
-run fuzz_program_csv tests/data/*.csv tests/data/program/*.csv
-run fuzz_model_yaml data/models/*.yaml tests/data/bad/*.yaml
-run fuzz_urdf tests/data/urdf/*.urdf
-echo "fuzz: no crash in ${seconds}s per harness"
+dictionary_for() {
+  case "$1" in
+    fuzz_measurement_csv) echo tests/fuzz/measurement_csv.dict ;;
+    fuzz_program_csv) echo tests/fuzz/program_csv.dict ;;
+    fuzz_model_yaml) echo tests/fuzz/model_yaml.dict ;;
+    fuzz_urdf) echo tests/fuzz/urdf.dict ;;
+  esac
+}
+
+# ASan: stop at the first error; UBSan: every finding is an error with a stack.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:allocator_may_return_null=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+
+failed=()
+for harness in "${harnesses[@]}"; do
+  corpus="build-fuzz/corpus-$harness"
+  mkdir -p "$corpus"
+  while read -r seed; do [ -f "$seed" ] && cp "$seed" "$corpus/seed-$(echo "$seed" | tr / _)"; done \
+    < <(seeds_for "$harness")
+  log="build-fuzz/$harness.log"
+  echo "fuzz: $harness for ${seconds}s ($(ls "$corpus" | wc -l) inputs in $corpus)"
+  status=0
+  ./build-fuzz/tests/fuzz/"$harness" -max_total_time="$seconds" -max_len=8192 -timeout=10 \
+    -rss_limit_mb=2048 -dict="$(dictionary_for "$harness")" -print_final_stats=1 \
+    -artifact_prefix=build-fuzz/crashes/"$harness"- "$corpus" > "$log" 2>&1 || status=$?
+  execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  added=$(sed -n 's/^stat::new_units_added: *//p' "$log" | tail -1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  findings=(build-fuzz/crashes/"$harness"-*)
+  echo "fuzz: $harness: ${execs:-?} runs (${rate:-?}/s), ${added:-?} new inputs, corpus $(ls "$corpus" | wc -l)"
+  if [ "$status" -ne 0 ] || [ ${#findings[@]} -gt 0 ]; then
+    grep -E "^(==[0-9]+==|SUMMARY|.*runtime error)" "$log" | head -20 >&2 || true
+    echo "fuzz: $harness FOUND A PROBLEM (exit $status): ${findings[*]:-see $log}" >&2
+    failed+=("$harness")
+  fi
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz: findings in ${failed[*]}; inputs in build-fuzz/crashes/" >&2
+  exit 1
+fi
+echo "fuzz: no finding in ${seconds}s per harness"

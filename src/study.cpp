@@ -937,7 +937,6 @@ std::vector<StudyFigure> studyFigures(const StudyResult& r) {
       mark.point_type = 6;
       mark.x = {static_cast<double>(row.poses)};
       mark.y = {row.planned_mean_mm};
-      mark.labels = {std::to_string(matching) + " planned"};
       f.series.push_back(mark);
     }
     // A linear axis from 0, as in Fig. 3: the curves span less than a decade.

@@ -11,11 +11,13 @@
 #include "kincal/calibration_pipeline.hpp"
 #include "kincal/error_statistics.hpp"
 #include "kincal/forward_kinematics.hpp"
+#include "kincal/frame_registration.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/levenberg_marquardt.hpp"
 #include "kincal/measurement_residuals.hpp"
 #include "kincal/robust_loss.hpp"
 #include "kincal/simulation.hpp"
+#include "kincal/units.hpp"
 #include "kincal/suspicious_measurements.hpp"
 #include "test_support.hpp"
 
@@ -278,6 +280,101 @@ TEST(SolverSafety, AConsistentProblemAtRoundingLevelCountsAsConverged) {
   EXPECT_EQ(r.status, SolverStatus::kConverged) << r.message;
   EXPECT_EQ(r.iterations, 0);
   EXPECT_NE(r.message.find("iteration"), std::string::npos) << r.message;
+}
+
+// Largest position (mm) and orientation (deg) difference between two models over random poses,
+// for every target of `estimate` (matched by name in `truth`), or for the TCP when it has none.
+std::pair<double, double> largestDifference(const KinematicModel& truth,
+                                            const Eigen::VectorXd& true_error,
+                                            const KinematicModel& estimate,
+                                            const Eigen::VectorXd& estimate_error, Random& rng) {
+  double position = 0.0, orientation = 0.0;
+  for (const Eigen::VectorXd& q : randomConfigurations(truth, 100, rng)) {
+    // With targets, the TCP itself is never measured: only the targets can be compared.
+    for (int k = estimate.targets.empty() ? -1 : 0; k < static_cast<int>(estimate.targets.size());
+         ++k) {
+      const int true_k = k < 0 ? -1 : findTarget(truth, estimate.targets[static_cast<size_t>(k)]);
+      const Eigen::Isometry3d a = forwardKinematics(truth, q, true_error, true_k);
+      const Eigen::Isometry3d b = forwardKinematics(estimate, q, estimate_error, k);
+      position = std::max(position, (a.translation() - b.translation()).norm());
+      orientation =
+          std::max(orientation, orientationError(a.linear(), b.linear()).norm() * kRadToDeg);
+    }
+  }
+  return {position, orientation};
+}
+
+Eigen::Isometry3d farAwayTracker() {
+  // 6 m away and turned half round, tilted a little.
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(kPi * 0.97, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(6000.0, -1500.0, 800.0);
+  return T;
+}
+
+TEST(UnknownFrames, AFarTrackerAndANestOfUnknownSmrOffsetsAreFoundAndCalibrated) {
+  const KinematicModel nominal = builtinModel("irb140");
+  // What the user knows: three SMRs on a nest, offsets unknown (zero).
+  KinematicModel guess = withTarget(nominal, "smr1");
+  guess = withTarget(guess, "smr2");
+  guess = withTarget(guess, "smr3");
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Random rng(seed);
+    const KinematicModel truth = withWorldFrame(withSmrNest(nominal), farAwayTracker());
+    const Eigen::VectorXd true_error = drawParameterErrors(truth, {}, rng);
+    SimulatedInstrument tracker;
+    tracker.targets = {0, 1, 2};
+    const MeasurementSet data = simulateInstrument(
+        truth, true_error, randomConfigurations(truth, 15, rng), tracker, rng);
+    FrameEstimate frames;
+    const KinematicModel registered = withRegisteredFrames(guess, data, {}, &frames);
+    ASSERT_TRUE(frames.usable()) << frames.message;
+    CalibrationRunOptions options;
+    options.analysis.condition_threshold = 1e8;
+    const CalibrationRun run =
+        runCalibration(registered, data, defaultFreeParameters(registered), options);
+    ASSERT_EQ(run.result.status, SolverStatus::kConverged) << run.result.message;
+    const auto [position, orientation] =
+        largestDifference(truth, true_error, registered, run.result.error, rng);
+    EXPECT_LT(position, 1e-6) << "seed " << seed;
+    // Without the closed-form frames, the solver does not find a 180 degree turn.
+    const CalibrationRun unregistered =
+        runCalibration(guess, data, defaultFreeParameters(guess), options);
+    if (unregistered.result.usable()) {
+      EXPECT_GT(largestDifference(truth, true_error, guess, unregistered.result.error, rng).first,
+                1.0);
+    }
+  }
+}
+
+TEST(UnknownFrames, ACameraOnTheWristWithUnknownMountAndWorldIsCalibratedIn6D) {
+  const KinematicModel nominal = builtinModel("irb140");
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Random rng(seed);
+    // The camera is 130 mm off the flange and turned arbitrarily.
+    KinematicModel truth = withWorldFrame(nominal, farAwayTracker());
+    truth = withToolRotation(truth, rotationFromRollPitchYaw(0.4, -1.9, 2.5));
+    truth = withToolOffset(truth, {20.0, -35.0, 130.0});
+    const Eigen::VectorXd true_error = drawParameterErrors(truth, {}, rng);
+    SimulatedInstrument camera;
+    camera.measure_orientation = true;
+    const MeasurementSet data = simulateInstrument(
+        truth, true_error, randomConfigurations(truth, 20, rng), camera, rng);
+    FrameEstimate frames;
+    const KinematicModel registered = withRegisteredFrames(nominal, data, {}, &frames);
+    ASSERT_TRUE(frames.usable()) << frames.message;
+    CalibrationRunOptions options;
+    options.analysis.condition_threshold = 1e8;
+    const CalibrationRun run =
+        runCalibration(registered, data, defaultFreeParameters(registered), options);
+    ASSERT_EQ(run.result.status, SolverStatus::kConverged) << run.result.message;
+    const auto [position, orientation] =
+        largestDifference(truth, true_error, registered, run.result.error, rng);
+    EXPECT_LT(position, 1e-6) << "seed " << seed;
+    EXPECT_LT(orientation, 1e-7) << "seed " << seed;
+  }
 }
 
 }  // namespace

@@ -415,7 +415,7 @@ TEST(ModelYaml, EveryBadInputNamesItsLine) {
       {"  - row: tool\n", "  - rows: tool\n", 16,
        "unknown chain entry 'rows'; expected row, dh, mdh or hayati"},
       {"  - row: tool\n    transforms:", "  - row: tool\n    transform:", 17,
-       "unknown key 'transform' in row 'tool'; expected row or transforms"},
+       "unknown key 'transform' in row 'tool'; expected row, target or transforms"},
       {"fixed: [base.rz]", "fixed: [base.rw]", 21, "fixed: unknown parameter 'base.rw'"},
       {"fixed: [base.rz]", "fixed: [base.rz]\nname: again", 22, "key 'name' is given twice"},
       {"{tz: 65, fixed: true}", "{tz: 65, fixed: maybe}", 20, "'maybe' is not true or false"},

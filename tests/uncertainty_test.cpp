@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -162,7 +164,12 @@ TEST(ParameterUncertainty, SaysWhenItCannotBeComputed) {
   const std::vector<int> redundant = {findParameter(s.model, "base.rz"),
                                       findParameter(s.model, "j1.theta"),
                                       findParameter(s.model, "j2.theta")};
-  CalibrationResult fit = calibrate(s.model, data, redundant, {});
+  // The solver itself refuses such a problem; told to solve it anyway, it returns a result
+  // whose uncertainty must then be refused too.
+  SolverOptions anyway;
+  anyway.max_condition = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(calibrate(s.model, data, redundant, {}).status, SolverStatus::kIllConditioned);
+  CalibrationResult fit = calibrate(s.model, data, redundant, anyway);
   ASSERT_TRUE(fit.usable()) << fit.message;
   EXPECT_EQ(estimateUncertainty(s.model, data, fit).status, UncertaintyStatus::kRankDeficient);
 

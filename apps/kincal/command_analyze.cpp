@@ -30,7 +30,8 @@ std::string singularValueUnit(ColumnScaling scaling) {
     case ColumnScaling::kUnitNorm:
       return "dimensionless (unit-norm columns)";
     case ColumnScaling::kNone:
-      return "mixed mm/mm and mm/rad (unscaled columns: every index but D depends on the units)";
+      return "mixed mm/mm and mm/rad (unscaled columns: the indices depend on the units, D only "
+             "by a constant)";
   }
   return "";
 }

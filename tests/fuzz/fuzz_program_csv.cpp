@@ -1,8 +1,13 @@
-// Fuzzes the robot program CSV reader: any input either parses or throws InputError.
+// Fuzzes the robot program CSV reader: any input either throws InputError or gives what the format
+// promises: at least one target, every value finite, joint values for every joint or none. The
+// targets are then taken as the compensation takes them. The unit options follow the input's
+// length (fuzz_options.hpp).
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "fuzz_options.hpp"
 #include "kincal/builtin_models.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/program_csv.hpp"
@@ -11,9 +16,29 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const kincal::KinematicModel model = kincal::builtinModel("irb140");
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::vector<kincal::InputWarning> warnings;
+  kincal::RobotProgram program;
   try {
-    kincal::parseProgramCsv(text, "fuzz.csv", model, {}, &warnings);
+    program = kincal::parseProgramCsv(text, "fuzz.csv", model, kincal::fuzz::unitsFor(size),
+                                      &warnings);
   } catch (const kincal::InputError&) {
+    return 0;
+  }
+  if (program.targets.empty()) __builtin_trap();
+  const long joints = program.has_joints ? kincal::jointCount(model) : 0;
+  for (const kincal::ProgramTarget& t : program.targets) {
+    if (t.q.size() != joints || t.source_line <= 0) __builtin_trap();
+    if (!t.q.allFinite() || !t.position_mm.allFinite()) __builtin_trap();
+    if (t.roll_pitch_yaw_rad.has_value() != program.has_orientation) __builtin_trap();
+    if (t.roll_pitch_yaw_rad && !t.roll_pitch_yaw_rad->allFinite()) __builtin_trap();
+  }
+  try {
+    if (program.cartesian()) {
+      kincal::cartesianTargets(program);
+    } else {
+      kincal::jointTargets(program);
+    }
+  } catch (const kincal::InputError&) {
+    __builtin_trap();  // a program that reads has targets of its kind
   }
   return 0;
 }
