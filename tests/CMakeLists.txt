@@ -36,6 +36,7 @@ kincal_add_test(ceres_calibration_test)
 kincal_add_test(monte_carlo_test)
 kincal_add_test(allocation_test)
 kincal_add_test(measurement_model_test)
+kincal_add_test(numerical_robustness_test)
 
 # Files and models
 kincal_add_test(model_yaml_test)

@@ -31,7 +31,7 @@ struct SuspiciousMeasurement {
 std::vector<SuspiciousMeasurement> findSuspiciousMeasurements(const KinematicModel& model,
                                                               const Eigen::VectorXd& error,
                                                               const MeasurementSet& data,
-                                                              double factor = 3.0,
+                                                              double factor = 4.0,
                                                               double floor_sigma = 1e-6);
 
 nlohmann::json toJson(const std::vector<SuspiciousMeasurement>& suspicious);

@@ -278,9 +278,9 @@ std::string calibrationReportMarkdown(const CalibrationReport& r,
 
   md += "## Suspicious measurements\n\n";
   if (r.suspicious.empty()) {
-    md += "None: no measurement's weighted residual exceeds 3 times the median.\n\n";
+    md += "None: no measurement's weighted residual exceeds 4 times the median.\n\n";
   } else {
-    md += "Weighted residual more than 3 times the median: check these poses (a broken beam, a "
+    md += "Weighted residual more than 4 times the median: check these poses (a broken beam, a "
           "wrong seat, a mistyped value).\n\n| line | residual (σ) | × median | position error (mm) |\n"
           "|---:|---:|---:|---:|\n";
     for (const SuspiciousMeasurement& s : r.suspicious) {
