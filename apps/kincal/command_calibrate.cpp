@@ -417,8 +417,12 @@ int runCalibrate(CalibrateOptions o) {
                                    crossValidationSchemeName(cv.scheme), cv.fold_count);
     if (human.cross_validation_frames_only && human.cross_validation_frames_only->usable()) {
       const CrossValidationResult& f = *human.cross_validation_frames_only;
-      line += fmt::format(" frames only rms {:.4f} mm, max {:.4f} mm ->", f.after.rms_mm,
+      line += fmt::format(" frames only rms {:.4f} mm, max {:.4f} mm", f.after.rms_mm,
                           f.after.max_mm);
+      if (f.orientation_after.count > 0) {
+        line += fmt::format(" (orientation rms {:.4f} deg)", f.orientation_after.rms_deg);
+      }
+      line += " ->";
     }
     if (cv.usable()) {
       line += fmt::format(" calibrated rms {:.4f} mm, max {:.4f} mm", cv.after.rms_mm,

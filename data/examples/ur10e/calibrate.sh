@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The UR10e worked example (docs/worked-example-ur10e.md): calibrate the real robot from its 23
+# 6-D measurements, with leave-one-out cross-validation against the frames-only baseline.
+#   bash data/examples/ur10e/calibrate.sh [OUTPUT_FOLDER] [KINCAL]
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+out="${1:-ur10e-calibration}"
+kincal="${2:-$here/../../../build/apps/kincal/kincal}"
+mkdir -p "$out"
+"$kincal" calibrate \
+  --model "$here/robot.urdf" --urdf-base base_link --urdf-tip wrist_3_link \
+  --data "$here/calibration.csv" \
+  --rename x1=x,y1=y,z1=z,phix1=roll,phiy1=pitch,phiz1=yaw \
+  --rename shoulder_pan_joint=q1,shoulder_lift_joint=q2,elbow_joint=q3 \
+  --rename wrist_1_joint=q4,wrist_2_joint=q5,wrist_3_joint=q6 \
+  --length-unit m --angle-unit rad \
+  --sigma-position-mm 2 --sigma-orientation-deg 0.2 --robust cauchy \
+  --cross-validate loo \
+  -o "$out/ur10e-calibrated.yaml" --json "$out/report.json" --report "$out/report" \
+  --export-urdf "$out/ur10e-calibrated.urdf" --export-table "$out/parameters.md"
