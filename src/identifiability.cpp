@@ -250,7 +250,7 @@ std::string explain(const EliminationStep& step, const KinematicModel& model) {
            ")";
   }
   if (step.alias_fit_residual > 0.5) return out;
-  out += (step.exactly_redundant ? ": measured positions cannot tell them apart"
+  out += (step.exactly_redundant ? ": the measurements cannot tell them apart"
                                  : ": the poses barely tell them apart");
   return out;
 }

@@ -53,5 +53,6 @@ kincal_add_test(gnuplot_figure_test)
 # End to end
 kincal_add_test(calibration_recovery_test)
 kincal_add_test(cli_test)
+kincal_add_test(cli_calibrate_test)
 kincal_add_test(bad_input_corpus_test)
 kincal_add_test(study_test)

@@ -4,12 +4,14 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "kincal/builtin_models.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
 #include "kincal/io/urdf.hpp"
+#include "kincal/units.hpp"
 #include "kincal/jacobian.hpp"
 #include "kincal/model_lint.hpp"
 
@@ -40,6 +42,83 @@ CsvUnits csvUnitsFromOptions(const std::string& angle_unit, const std::string& l
     }
   }
   return units;
+}
+
+std::pair<std::string, std::string> splitAt(const std::string& text, char separator,
+                                            const std::string& option) {
+  const size_t at = text.find(separator);
+  if (at == std::string::npos || at == 0 || at + 1 == text.size()) {
+    throw InputError(option + " '" + text + "': expected NAME" + separator + "VALUE");
+  }
+  return {text.substr(0, at), text.substr(at + 1)};
+}
+
+double positiveNumberOption(const std::string& text, const std::string& what) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(text, &used);
+    if (used == text.size() && std::isfinite(v) && v > 0) return v;
+  } catch (const std::exception&) {
+  }
+  throw InputError(what + ": '" + text + "' is not a positive number");
+}
+
+CsvOptions toCsvOptions(const CsvCliOptions& o) {
+  CsvOptions csv(csvUnitsFromOptions(o.angle_unit, o.length_unit));
+  if (!o.orientation.empty()) {
+    csv.orientation = parseOrientationConvention(o.orientation);
+    if (!csv.orientation) {
+      throw InputError("--orientation '" + o.orientation +
+                       "' not understood; expected rpy, quaternion, axis-angle or matrix");
+    }
+  }
+  for (const std::string& r : o.rename) {
+    const auto [from, to] = splitAt(r, '=', "--rename");
+    csv.rename[from] = to;
+  }
+  for (const auto& [value, option] :
+       {std::pair{o.sigma_position_mm, "--sigma-position-mm"},
+        std::pair{o.sigma_orientation_deg, "--sigma-orientation-deg"}}) {
+    if (!(std::isfinite(value) && value > 0.0)) {
+      throw InputError(fmt::format("{}: {} is not a positive number", option, value));
+    }
+  }
+  csv.sigma_position_mm = o.sigma_position_mm;
+  csv.sigma_orientation_rad = o.sigma_orientation_deg * kDegToRad;
+  for (const std::string& text : o.instruments) {
+    // NAME=POS_MM or NAME=POS_MM:ORI_DEG
+    const auto [name, values] = splitAt(text, '=', "--instrument");
+    InstrumentSigma sigma;
+    sigma.orientation_rad = csv.sigma_orientation_rad;
+    const size_t colon = values.find(':');
+    sigma.position_mm = positiveNumberOption(values.substr(0, colon), "--instrument " + name);
+    if (colon != std::string::npos) {
+      sigma.orientation_rad =
+          positiveNumberOption(values.substr(colon + 1), "--instrument " + name) * kDegToRad;
+    }
+    csv.instruments[name] = sigma;
+  }
+  return csv;
+}
+
+
+void addCsvOptions(CLI::App* sub, CsvCliOptions* o) {
+  sub->add_option("--angle-unit", o->angle_unit, "Unit of angle columns without one: deg or rad");
+  sub->add_option("--length-unit", o->length_unit, "Unit of length columns without one: mm or m");
+  sub->add_option("--orientation", o->orientation,
+                  "Convention of rx, ry, rz columns: rpy, quaternion, axis-angle or matrix");
+  sub->add_option("--rename", o->rename,
+                  "Read a column under another name: FILE_HEADER=KINCAL_HEADER, comma-separated")
+      ->delimiter(',');
+  sub->add_option("--sigma-position-mm", o->sigma_position_mm,
+                  "Standard deviation of each measured coordinate, where the file states none")
+      ->capture_default_str();
+  sub->add_option("--sigma-orientation-deg", o->sigma_orientation_deg,
+                  "Standard deviation of each orientation component, where the file states none")
+      ->capture_default_str();
+  sub->add_option("--instrument", o->instruments,
+                  "Standard deviations of an instrument named in the file's instrument column: "
+                  "NAME=POS_MM or NAME=POS_MM:ORI_DEG (repeatable)");
 }
 
 MeasurementSet readMeasurementsForCli(const std::string& path, const KinematicModel& model,

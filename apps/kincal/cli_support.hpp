@@ -1,6 +1,7 @@
 // kincal command line: what every subcommand shares: exit codes, loading inputs, writing outputs.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -26,6 +27,25 @@ KinematicModel loadModelForCli(const std::string& name_or_path,
 
 /// Parses --angle-unit / --length-unit values ("" = not given). Throws InputError.
 CsvUnits csvUnitsFromOptions(const std::string& angle_unit, const std::string& length_unit);
+
+/// What the command line says about reading measurement files, shared by the commands that
+/// read them.
+struct CsvCliOptions {
+  std::string angle_unit, length_unit, orientation;
+  std::vector<std::string> rename, instruments;
+  double sigma_position_mm = kDefaultSigmaPosition_mm;
+  double sigma_orientation_deg = kDefaultSigmaOrientation_rad * 180.0 / 3.14159265358979323846;
+};
+
+/// Adds --angle-unit, --length-unit, --orientation, --rename, --sigma-position-mm,
+/// --sigma-orientation-deg and --instrument to `command`.
+void addCsvOptions(CLI::App* command, CsvCliOptions* options);
+
+/// The reader's options from the command line's. Throws InputError naming the bad option.
+CsvOptions toCsvOptions(const CsvCliOptions& options);
+
+/// `text` as a finite positive number; throws InputError "WHAT: 'text' is not a positive number".
+double positiveNumberOption(const std::string& text, const std::string& what);
 
 /// Reads a measurement file and prints its warnings to stderr.
 MeasurementSet readMeasurementsForCli(const std::string& path, const KinematicModel& model,

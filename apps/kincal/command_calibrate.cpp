@@ -52,10 +52,7 @@ struct CalibrateOptions {
   bool no_reanalyze = false;
   SolverOptions solver_options;
   std::vector<std::string> free, fixed, only;
-  std::string angle_unit, length_unit, orientation;
-  std::vector<std::string> rename, instruments;
-  double sigma_position_mm = kDefaultSigmaPosition_mm;
-  double sigma_orientation_deg = kDefaultSigmaOrientation_rad * kRadToDeg;
+  CsvCliOptions csv;
   std::string export_urdf, export_table;
   UrdfImportOptions urdf;
   std::string command_line;
@@ -71,58 +68,6 @@ CalibrationResult solve(const CalibrateOptions& o, const KinematicModel& model,
   throw InputError("--solver '" + o.solver +
                    "' not available; this kincal was built without Ceres; expected kincal");
 #endif
-}
-
-std::pair<std::string, std::string> splitAt(const std::string& text, char separator,
-                                            const std::string& option) {
-  const size_t at = text.find(separator);
-  if (at == std::string::npos || at == 0 || at + 1 == text.size()) {
-    throw InputError(option + " '" + text + "': expected NAME" + separator + "VALUE");
-  }
-  return {text.substr(0, at), text.substr(at + 1)};
-}
-
-double positiveNumber(const std::string& text, const std::string& what) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size() && std::isfinite(v) && v > 0) return v;
-  } catch (const std::exception&) {
-  }
-  throw InputError(what + ": '" + text + "' is not a positive number");
-}
-
-CsvOptions csvOptionsFrom(const CalibrateOptions& o) {
-  CsvOptions csv(csvUnitsFromOptions(o.angle_unit, o.length_unit));
-  if (!o.orientation.empty()) {
-    csv.orientation = parseOrientationConvention(o.orientation);
-    if (!csv.orientation) {
-      throw InputError("--orientation '" + o.orientation +
-                       "' not understood; expected rpy, quaternion, axis-angle or matrix");
-    }
-  }
-  for (const std::string& r : o.rename) {
-    const auto [from, to] = splitAt(r, '=', "--rename");
-    csv.rename[from] = to;
-  }
-  csv.sigma_position_mm = positiveNumber(std::to_string(o.sigma_position_mm), "--sigma-position-mm");
-  csv.sigma_orientation_rad =
-      positiveNumber(std::to_string(o.sigma_orientation_deg), "--sigma-orientation-deg") *
-      kDegToRad;
-  for (const std::string& text : o.instruments) {
-    // NAME=POS_MM or NAME=POS_MM:ORI_DEG
-    const auto [name, values] = splitAt(text, '=', "--instrument");
-    InstrumentSigma sigma;
-    sigma.orientation_rad = csv.sigma_orientation_rad;
-    const size_t colon = values.find(':');
-    sigma.position_mm = positiveNumber(values.substr(0, colon), "--instrument " + name);
-    if (colon != std::string::npos) {
-      sigma.orientation_rad =
-          positiveNumber(values.substr(colon + 1), "--instrument " + name) * kDegToRad;
-    }
-    csv.instruments[name] = sigma;
-  }
-  return csv;
 }
 
 /// The parameters that place the frames: the base row, the tool rows and the targets.
@@ -161,9 +106,9 @@ std::optional<CrossValidationOptions> crossValidationFrom(const std::string& tex
   }
   if (!argument.empty()) {
     if (cv.scheme == CrossValidationScheme::kKFold) {
-      cv.folds = static_cast<int>(positiveNumber(argument, "--cross-validate kfold"));
+      cv.folds = static_cast<int>(positiveNumberOption(argument, "--cross-validate kfold"));
     } else if (cv.scheme == CrossValidationScheme::kHoldOut) {
-      cv.holdout_fraction = positiveNumber(argument, "--cross-validate holdout");
+      cv.holdout_fraction = positiveNumberOption(argument, "--cross-validate holdout");
     } else {
       throw InputError("--cross-validate loo takes no argument");
     }
@@ -201,7 +146,7 @@ nlohmann::json accuracyJson(const MeasurementErrors& before, const MeasurementEr
 
 int runCalibrate(CalibrateOptions o) {
   KinematicModel model = loadModelForCli(o.model, o.urdf);
-  const CsvOptions csv = csvOptionsFrom(o);
+  const CsvOptions csv = toCsvOptions(o.csv);
   // Targets named in the file but not in the model are added: their offsets are unknown.
   for (const std::string& name : readTargetNames(o.data, csv)) {
     if (findTarget(model, name) < 0) model = withTarget(model, name);
@@ -504,20 +449,6 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
   sub->add_option("--robust", o->robust,
                   "Loss: none (least squares), huber[:C] or cauchy[:C], C in sigmas (default 3)")
       ->capture_default_str();
-  sub->add_option("--sigma-position-mm", o->sigma_position_mm,
-                  "Standard deviation of each measured coordinate, where the file states none")
-      ->capture_default_str();
-  sub->add_option("--sigma-orientation-deg", o->sigma_orientation_deg,
-                  "Standard deviation of each orientation component, where the file states none")
-      ->capture_default_str();
-  sub->add_option("--instrument", o->instruments,
-                  "Standard deviations of an instrument named in the file's instrument column: "
-                  "NAME=POS_MM or NAME=POS_MM:ORI_DEG (repeatable)");
-  sub->add_option("--orientation", o->orientation,
-                  "Convention of rx, ry, rz columns: rpy, quaternion, axis-angle or matrix");
-  sub->add_option("--rename", o->rename,
-                  "Read a column under another name: FILE_HEADER=KINCAL_HEADER, comma-separated")
-      ->delimiter(',');
   sub->add_option("--export-urdf", o->export_urdf,
                   "Also write the calibrated model as URDF (corrections in the joint origins)");
   sub->add_option("--export-table", o->export_table,
@@ -541,8 +472,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
                   "Identify only these parameters (and the frames, when found in closed form); "
                   "a smaller model for few or noisy measurements")
       ->delimiter(',');
-  sub->add_option("--angle-unit", o->angle_unit, "Unit of joint columns without one: deg or rad");
-  sub->add_option("--length-unit", o->length_unit, "Unit of length columns without one: mm or m");
+  addCsvOptions(sub, &o->csv);
   return [o] { return runCalibrate(*o); };
 }
 

@@ -8,6 +8,7 @@
 #include "kincal/error_statistics.hpp"
 #include "kincal/forward_kinematics.hpp"
 #include "kincal/io/json_report.hpp"
+#include "kincal/measurement_residuals.hpp"
 
 namespace kincal::cli {
 namespace {
@@ -17,19 +18,23 @@ struct EvaluateOptions {
   std::string data;
   std::string json;
   bool per_pose = false;
-  std::string angle_unit, length_unit;
+  CsvCliOptions csv;
 };
 
 int runEvaluate(const EvaluateOptions& o) {
   const KinematicModel model = loadModelForCli(o.model);
-  const MeasurementSet data =
-      readMeasurementsForCli(o.data, model, csvUnitsFromOptions(o.angle_unit, o.length_unit));
+  const MeasurementSet data = readMeasurementsForCli(o.data, model, toCsvOptions(o.csv));
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
   const std::vector<double> norms = positionErrorNorms(model, zero, data);
   const ErrorStatistics s = statisticsOf(norms);
   fmt::print("model {} on {} ({} poses): position error mean {:.4f} mm, std {:.4f} mm, "
              "rms {:.4f} mm, p95 {:.4f} mm, max {:.4f} mm\n",
              model.name, o.data, s.count, s.mean_mm, s.std_mm, s.rms_mm, s.p95_mm, s.max_mm);
+  const AngularErrorStatistics angular = orientationStatistics(measurementErrors(model, zero, data));
+  if (angular.count > 0) {
+    fmt::print("orientation error mean {:.4f} deg, rms {:.4f} deg, p95 {:.4f} deg, max {:.4f} deg\n",
+               angular.mean_deg, angular.rms_deg, angular.p95_deg, angular.max_deg);
+  }
   nlohmann::json poses = nlohmann::json::array();
   if (o.per_pose) fmt::print("{:>5} {:>6} {:>10} {:>10} {:>10} {:>10}\n", "pose", "line", "dx_mm",
                              "dy_mm", "dz_mm", "error_mm");
@@ -49,6 +54,7 @@ int runEvaluate(const EvaluateOptions& o) {
     report["model"] = model.name;
     report["data"] = o.data;
     report["errors"] = toJson(s);
+    if (angular.count > 0) report["orientation_errors_deg"] = toJson(angular);
     report["per_pose"] = poses;
     report["errors_are"] = "norms of measured minus modelled TCP positions";
     writeJson(report, o.json);
@@ -65,8 +71,7 @@ CommandRunner addEvaluateCommand(CLI::App& app) {
   sub->add_option("--data", o->data, "Measurement CSV")->required();
   sub->add_option("--json", o->json, "Write the statistics and per-pose errors as JSON");
   sub->add_flag("--per-pose", o->per_pose, "Print the error of every pose");
-  sub->add_option("--angle-unit", o->angle_unit, "Unit of joint columns without one: deg or rad");
-  sub->add_option("--length-unit", o->length_unit, "Unit of length columns without one: mm or m");
+  addCsvOptions(sub, &o->csv);
   return [o] { return runEvaluate(*o); };
 }
 

@@ -1,0 +1,132 @@
+// kincal calibrate on what engineers bring: a real UR10e measured in 6-D in a frame of its own,
+// and a tracker file with a gross error in it.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_support.hpp"
+
+namespace kincal {
+namespace {
+
+using testing::CliRun;
+using testing::makeTempDir;
+using testing::runCli;
+using testing::slurp;
+using testing::sourcePath;
+
+std::vector<std::string> ur10eArguments(const std::string& dir) {
+  return {"calibrate",
+          "--model", sourcePath("data/examples/ur10e/robot.urdf"),
+          "--urdf-base", "base_link", "--urdf-tip", "wrist_3_link",
+          "--data", sourcePath("data/examples/ur10e/calibration.csv"),
+          "--rename", "x1=x,y1=y,z1=z,phix1=roll,phiy1=pitch,phiz1=yaw",
+          "--rename", "shoulder_pan_joint=q1,shoulder_lift_joint=q2,elbow_joint=q3",
+          "--rename", "wrist_1_joint=q4,wrist_2_joint=q5,wrist_3_joint=q6",
+          "--length-unit", "m", "--angle-unit", "rad",
+          "--sigma-position-mm", "2", "--sigma-orientation-deg", "0.2", "--robust", "cauchy",
+          "--cross-validate", "loo",
+          "-o", dir + "/ur10e.yaml", "--json", dir + "/report.json", "--report", dir + "/report",
+          "--export-urdf", dir + "/ur10e.urdf", "--export-table", dir + "/parameters.csv"};
+}
+
+TEST(Cli, Ur10eWorkedExampleImprovesHeldOutAccuracy) {
+  const std::string dir = makeTempDir("kincal-ur10e");
+  const CliRun run = runCli(ur10eArguments(dir));
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/report.json"));
+  EXPECT_EQ(report["measurements"], 23);
+  EXPECT_EQ(report["equations"], 138);  // 6-D: 6 rows per pose
+  EXPECT_EQ(report["calibration"]["status"], "converged");
+  // The frames in closed form reproduce the data's own baseline: about 3.5 mm RMS.
+  const double frames_rms = report["frames"]["final"]["rms_mm"].get<double>();
+  EXPECT_GT(frames_rms, 3.0);
+  EXPECT_LT(frames_rms, 4.0);
+  // On poses the fit did not see, the calibration beats the frames-only model, in position and
+  // more clearly in orientation.
+  const nlohmann::json& cv = report["cross_validation"];
+  const nlohmann::json& baseline = report["cross_validation_frames_only"];
+  EXPECT_EQ(cv["fold_count"], 23);
+  EXPECT_EQ(cv["failed_folds"], 0);
+  EXPECT_LT(cv["after"]["rms_mm"].get<double>(), baseline["after"]["rms_mm"].get<double>());
+  EXPECT_LT(cv["orientation_after_deg"]["rms_deg"].get<double>(),
+            0.85 * baseline["orientation_after_deg"]["rms_deg"].get<double>());
+  // Every output is there, and the report shows what it says.
+  const std::string md = slurp(dir + "/report/report.md");
+  for (const char* section : {"## Accuracy", "## Identifiability", "## Parameters",
+                              "## Suspicious measurements", "## Per-pose residuals",
+                              "frames only (before)", "calibrated (after)"}) {
+    EXPECT_NE(md.find(section), std::string::npos) << section;
+  }
+  for (const char* file : {"/ur10e.yaml", "/ur10e.urdf", "/parameters.csv", "/report/residuals.png",
+                           "/report/cross_validation.png", "/report/held_out_poses.csv"}) {
+    EXPECT_FALSE(slurp(dir + file).empty()) << file;
+  }
+  // The calibrated model as written, YAML and URDF, reads back to the same accuracy.
+  const double fitted_rms = report["fitted"]["after"]["rms_mm"].get<double>();
+  for (const char* model : {"/ur10e.yaml", "/ur10e.urdf"}) {
+    const CliRun evaluate = runCli(
+        {"evaluate", "--model", dir + model, "--data",
+         sourcePath("data/examples/ur10e/calibration.csv"), "--rename",
+         "x1=x,y1=y,z1=z,phix1=roll,phiy1=pitch,phiz1=yaw,shoulder_pan_joint=q1,"
+         "shoulder_lift_joint=q2,elbow_joint=q3,wrist_1_joint=q4,wrist_2_joint=q5,wrist_3_joint=q6",
+         "--length-unit", "m", "--angle-unit", "rad", "--json", dir + "/evaluate.json"});
+    ASSERT_EQ(evaluate.exit_code, 0) << model << ": " << evaluate.err;
+    const nlohmann::json e = nlohmann::json::parse(slurp(dir + "/evaluate.json"));
+    EXPECT_NEAR(e["errors"]["rms_mm"].get<double>(), fitted_rms, 1e-6) << model;
+    EXPECT_TRUE(e.contains("orientation_errors_deg")) << model;
+  }
+}
+
+TEST(Cli, AGrossErrorInATrackerFileIsFlaggedAndTheRobustLossResistsIt) {
+  const std::string dir = makeTempDir("kincal-outlier");
+  const std::string meas = dir + "/meas.csv";
+  CliRun run = runCli({"simulate", "--model", "irb140", "--poses", "40", "--seed", "3", "--noise",
+                       "gaussian:0.02", "-o", meas});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // Push the 10th pose's x by 25 mm: a beam break the tracker did not catch.
+  std::istringstream in(slurp(meas));
+  std::ostringstream out;
+  std::string line;
+  int data_row = 0, bad_line = 0, number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line[0] != '#' && line.rfind("pose", 0) != 0 && ++data_row == 10) {
+      bad_line = number;
+      std::vector<std::string> fields;
+      std::stringstream row(line);
+      for (std::string f; std::getline(row, f, ',');) fields.push_back(f);
+      const size_t x = fields.size() - 3;
+      fields[x] = std::to_string(std::stod(fields[x]) + 25.0);
+      line.clear();
+      for (size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + fields[i];
+    }
+    out << line << "\n";
+  }
+  std::ofstream(meas) << out.str();
+  ASSERT_GT(bad_line, 0);
+
+  const std::string flag = meas + ":" + std::to_string(bad_line) + ": suspicious measurement";
+  run = runCli({"calibrate", "--model", "irb140", "--data", meas, "-o", dir + "/ls.yaml",
+                "--json", dir + "/ls.json", "--no-report", "--cross-validate", "none"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find(flag), std::string::npos) << run.err;
+  run = runCli({"calibrate", "--model", "irb140", "--data", meas, "-o", dir + "/robust.yaml",
+                "--json", dir + "/robust.json", "--no-report", "--cross-validate", "none",
+                "--robust", "cauchy", "--sigma-position-mm", "0.02"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.err.find(flag), std::string::npos) << run.err;
+  const nlohmann::json ls = nlohmann::json::parse(slurp(dir + "/ls.json"));
+  const nlohmann::json robust = nlohmann::json::parse(slurp(dir + "/robust.json"));
+  EXPECT_EQ(robust["robust_loss"], "cauchy:3");
+  // The robust fit leaves the gross error in its residual instead of spreading it: the median
+  // residual of the other poses is far smaller.
+  EXPECT_LT(robust["fitted"]["after"]["mean_mm"].get<double>(),
+            ls["fitted"]["after"]["mean_mm"].get<double>());
+  EXPECT_GT(robust["fitted"]["after"]["max_mm"].get<double>(), 20.0);
+}
+
+}  // namespace
+}  // namespace kincal
