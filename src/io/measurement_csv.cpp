@@ -19,6 +19,7 @@
 #include "detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
+#include "kincal/orientation.hpp"
 
 namespace kincal {
 namespace {
@@ -32,21 +33,6 @@ namespace orientation_columns {
 constexpr double kQuaternionNormTolerance = 1e-2;
 /// A matrix R with an element of R^T R - I larger than this in magnitude is refused.
 constexpr double kRotationMatrixTolerance = 1e-3;
-
-/// R = Rz(yaw) * Ry(pitch) * Rx(roll), angles in rad.
-Eigen::Matrix3d rotationFromRollPitchYaw(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-/// The rotation by |r| (rad) about r / |r|; the identity for r = 0.
-Eigen::Matrix3d rotationFromRotationVector(const Eigen::Vector3d& r) {
-  const double angle = r.norm();
-  if (!(angle > 0.0)) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
-}
 
 /// The rotation of the quaternion (w, x, y, z) after normalisation. Returns what is wrong with
 /// it, or an empty string.
@@ -81,8 +67,7 @@ std::string rotationFromMatrix(const Eigen::Matrix3d& M, Eigen::Matrix3d* R) {
     return fmt::format("the matrix r11..r33 is a reflection (determinant {:.6g}), not a rotation",
                        det);
   }
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  *R = svd.matrixU() * svd.matrixV().transpose();
+  *R = nearestRotation(M);
   return {};
 }
 
