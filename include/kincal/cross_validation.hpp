@@ -148,7 +148,7 @@ struct CrossValidationResult {
 std::vector<std::vector<int>> crossValidationFolds(int pose_count,
                                                    const CrossValidationOptions& options);
 
-/// Cross-validates `fit` on `data`. `predict` empty: predictTcpPosition. `before`, when given,
+/// Cross-validates `fit` on `data`. `predict` empty: predictTargetPose. `before`, when given,
 /// is a model whose errors on the same held-out poses are reported as `before` (the nominal
 /// model, or the one a calibration started from). Deterministic for given options. Throws
 /// InputError on invalid options or when the poses cannot be split.
