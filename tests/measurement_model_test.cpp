@@ -13,6 +13,7 @@
 #include "kincal/forward_kinematics.hpp"
 #include "kincal/frame_registration.hpp"
 #include "kincal/input_error.hpp"
+#include "kincal/io/model_yaml.hpp"
 #include "kincal/levenberg_marquardt.hpp"
 #include "kincal/measurement_residuals.hpp"
 #include "kincal/robust_loss.hpp"
@@ -138,6 +139,22 @@ TEST(SeveralTargets, ThreeSmrsOnANestShareThePoseAndTheirOffsetsAreFound) {
     EXPECT_LT(maxValidationError(nominal, true_error, run.result.error, {0, 1, 2}, rng), 1e-6);
     // The TCP's own offset and the nest's offsets are redundant: one of each pair is removed.
     EXPECT_FALSE(run.analysis.removed.empty());
+  }
+}
+
+TEST(SeveralTargets, TheModelFileKeepsTheTargets) {
+  Random rng(8);
+  const KinematicModel model = withSmrNest(builtinModel("irb140"));
+  const KinematicModel calibrated = withCorrections(model, drawParameterErrors(model, {}, rng));
+  const KinematicModel back = parseModelYaml(modelToYaml(calibrated), "nest.yaml");
+  ASSERT_EQ(back.targets, calibrated.targets);
+  for (const Eigen::VectorXd& q : randomConfigurations(model, 10, rng)) {
+    for (int k = -1; k < 3; ++k) {
+      EXPECT_LT((forwardKinematics(back, q, Eigen::VectorXd(), k).translation() -
+                 forwardKinematics(calibrated, q, Eigen::VectorXd(), k).translation())
+                    .norm(),
+                1e-9);
+    }
   }
 }
 

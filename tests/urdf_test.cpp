@@ -738,5 +738,26 @@ TEST(UrdfErrors, UrdfdomPrintsNothing) {
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
 }
 
+TEST(UrdfExport, TargetsOnTheFlangeBecomeFixedLinksOffTheTcp) {
+  // A calibrated model with a nest of SMRs: each target is a branch of the tree, and reading the
+  // file back with that target as the tip gives its forward kinematics.
+  KinematicModel model = withTarget(builtinModel("irb140"), "smr1", {60.0, 0.0, 20.0});
+  model = withTarget(model, "smr2", {-30.0, 52.0, 20.0});
+  Random rng(4);
+  const KinematicModel calibrated = withCorrections(model, drawParameterErrors(model, {}, rng));
+  const std::string text = modelToUrdf(calibrated);
+  for (int k = 0; k < 2; ++k) {
+    UrdfImportOptions in;
+    in.tip_link = calibrated.targets[static_cast<size_t>(k)];
+    const KinematicModel back = parseUrdf(text, "nest.urdf", in);
+    for (const Eigen::VectorXd& q : randomConfigurations(calibrated, 20, rng)) {
+      const Eigen::Vector3d a =
+          forwardKinematics(calibrated, q, Eigen::VectorXd(), k).translation();
+      const Eigen::Vector3d b = forwardKinematics(back, q).translation();
+      EXPECT_LT((a - b).norm(), 1e-9) << in.tip_link;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace kincal

@@ -697,6 +697,7 @@ std::string modelToUrdf(const KinematicModel& model, const UrdfExportOptions& op
   // T(nominal + s q) = T(nominal) T(s q), the joint's own nominal value goes there too.
   std::vector<UrdfSegment> segments(1);
   for (const ElementaryTransform& t : model.chain) {
+    if (t.target >= 0) continue;  // the targets branch off the TCP link, below
     segments.back().origin =
         segments.back().origin * elementaryTransform(t.motion, t.axis, t.nominal);
     if (t.joint < 0) continue;
@@ -770,6 +771,23 @@ std::string modelToUrdf(const KinematicModel& model, const UrdfExportOptions& op
     out += "  </joint>\n";
     out += "  <link name=\"" + xmlText(child) + "\"/>\n";
     parent = child;
+  }
+  // Each target (an SMR of a nest) is a fixed link off the TCP link.
+  for (size_t k = 0; k < model.targets.size(); ++k) {
+    Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+    for (const ElementaryTransform& t : model.chain) {
+      if (t.target == static_cast<int>(k)) {
+        origin = origin * elementaryTransform(t.motion, t.axis, t.nominal);
+      }
+    }
+    const std::string child = newLink(model.targets[k]);
+    out += fmt::format("  <joint name=\"{}\" type=\"fixed\">\n",
+                       xmlText(freeName(model.targets[k] + "_joint", joint_names, "fixed")));
+    out += "    <parent link=\"" + xmlText(tcp_link) + "\"/>\n";
+    out += "    <child link=\"" + xmlText(child) + "\"/>\n";
+    out += "    " + originText(origin) + "\n";
+    out += "  </joint>\n";
+    out += "  <link name=\"" + xmlText(child) + "\"/>\n";
   }
   out += "</robot>\n";
   return out;
