@@ -1,6 +1,7 @@
 // Fuzzes the measurement CSV reader: any input either throws InputError or gives what the format
 // promises: at least one pose, every joint and coordinate finite, each pose with its line.
-// The unit options (--angle-unit, --length-unit) follow the input's length (fuzz_options.hpp).
+// Each input is read without unit options, then with the options its length chooses
+// (fuzz_options.hpp).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -12,16 +13,17 @@
 #include "kincal/input_error.hpp"
 #include "kincal/io/measurement_csv.hpp"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+namespace {
+
+/// Reads `text` with `units`; checks what a successful read promises.
+void check(const std::string& text, const kincal::CsvUnits& units) {
   static const kincal::KinematicModel model = kincal::builtinModel("irb140");
-  const std::string text(reinterpret_cast<const char*>(data), size);
   std::vector<kincal::InputWarning> warnings;
   kincal::MeasurementSet set;
   try {
-    set = kincal::parseMeasurementCsv(text, "fuzz.csv", model, kincal::fuzz::unitsFor(size),
-                                      &warnings);
+    set = kincal::parseMeasurementCsv(text, "fuzz.csv", model, units, &warnings);
   } catch (const kincal::InputError&) {
-    return 0;
+    return;
   }
   if (set.measurements.empty()) __builtin_trap();
   for (const kincal::Measurement& m : set.measurements) {
@@ -31,5 +33,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const kincal::InputWarning& w : warnings) {
     if (w.format().empty()) __builtin_trap();
   }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  check(text, {});  // the file as it is, without options
+  const kincal::CsvUnits units = kincal::fuzz::unitsFor(size);
+  if (units.angle || units.length) check(text, units);
   return 0;
 }

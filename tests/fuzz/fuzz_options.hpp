@@ -1,5 +1,5 @@
-// What the CSV harnesses share: the unit options, chosen by the length of the input so that every
-// seed file is read as it is and a crashing input reproduces with the same options.
+// What the CSV harnesses share: unit options chosen by the length of the input, so that a crashing
+// input reproduces with the same options. (The harnesses also read every input without options.)
 #pragma once
 
 #include <cstddef>

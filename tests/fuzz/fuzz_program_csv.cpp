@@ -1,7 +1,7 @@
 // Fuzzes the robot program CSV reader: any input either throws InputError or gives what the format
 // promises: at least one target, every value finite, joint values for every joint or none. The
-// targets are then taken as the compensation takes them. The unit options follow the input's
-// length (fuzz_options.hpp).
+// targets are then taken as the compensation takes them. Each input is read without unit
+// options, then with the options its length chooses (fuzz_options.hpp).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -12,16 +12,17 @@
 #include "kincal/input_error.hpp"
 #include "kincal/io/program_csv.hpp"
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+namespace {
+
+/// Reads `text` with `units`; checks what a successful read promises.
+void check(const std::string& text, const kincal::CsvUnits& units) {
   static const kincal::KinematicModel model = kincal::builtinModel("irb140");
-  const std::string text(reinterpret_cast<const char*>(data), size);
   std::vector<kincal::InputWarning> warnings;
   kincal::RobotProgram program;
   try {
-    program = kincal::parseProgramCsv(text, "fuzz.csv", model, kincal::fuzz::unitsFor(size),
-                                      &warnings);
+    program = kincal::parseProgramCsv(text, "fuzz.csv", model, units, &warnings);
   } catch (const kincal::InputError&) {
-    return 0;
+    return;
   }
   if (program.targets.empty()) __builtin_trap();
   const long joints = program.has_joints ? kincal::jointCount(model) : 0;
@@ -40,5 +41,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const kincal::InputError&) {
     __builtin_trap();  // a program that reads has targets of its kind
   }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  check(text, {});  // the file as it is, without options
+  const kincal::CsvUnits units = kincal::fuzz::unitsFor(size);
+  if (units.angle || units.length) check(text, units);
   return 0;
 }
