@@ -128,5 +128,32 @@ TEST(Cli, AGrossErrorInATrackerFileIsFlaggedAndTheRobustLossResistsIt) {
   EXPECT_GT(robust["fitted"]["after"]["max_mm"].get<double>(), 20.0);
 }
 
+TEST(Cli, A6DInstrumentSixMetresAwayTurnedHalfRoundIsRegisteredAndCalibrated) {
+  // simulate places the robot in the instrument's frame; calibrate finds that frame in closed
+  // form (--register auto) and the geometry after it; fresh poses of the true robot check it.
+  const std::string dir = makeTempDir("kincal-far");
+  const std::string meas = dir + "/meas.csv";
+  CliRun run = runCli({"simulate", "--model", "irb140", "--poses", "30", "--seed", "2", "--noise",
+                       "none", "--orientation-noise-deg", "0", "--world",
+                       "6000,-1500,800,2,-1,175", "-o", meas});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = runCli({"calibrate", "--model", "irb140", "--data", meas, "-o", dir + "/cal.yaml",
+                "--threshold", "1e8", "--json", dir + "/cal.json", "--no-report"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/cal.json"));
+  EXPECT_GT(report["frames"]["initial"]["rms_mm"].get<double>(), 1000.0);
+  EXPECT_LT(report["frames"]["final"]["rms_mm"].get<double>(), 5.0);
+  run = runCli({"simulate", "--model", dir + "/meas.true.yaml", "--poses", "50", "--seed", "9",
+                "--noise", "none", "--orientation-noise-deg", "0", "--length-error-mm", "0",
+                "--angle-error-rad", "0", "-o", dir + "/check.csv"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = runCli({"evaluate", "--model", dir + "/cal.yaml", "--data", dir + "/check.csv", "--json",
+                dir + "/check.json"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json check = nlohmann::json::parse(slurp(dir + "/check.json"));
+  EXPECT_LT(check["errors"]["max_mm"].get<double>(), 1e-6);
+  EXPECT_LT(check["orientation_errors_deg"]["max_deg"].get<double>(), 1e-6);
+}
+
 }  // namespace
 }  // namespace kincal

@@ -1,6 +1,7 @@
 // kincal simulate: measurements of a simulated robot with known errors (the paper's Sec. 5).
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "cli_support.hpp"
@@ -9,7 +10,10 @@
 #include "kincal/io/json_report.hpp"
 #include "kincal/io/measurement_csv.hpp"
 #include "kincal/io/model_yaml.hpp"
+#include "kincal/frame_registration.hpp"
+#include "kincal/orientation.hpp"
 #include "kincal/simulation.hpp"
+#include "kincal/units.hpp"
 
 namespace kincal::cli {
 namespace {
@@ -24,6 +28,9 @@ struct SimulateOptions {
   double length_error_mm = 1.0;
   double angle_error_rad = 0.0005;
   std::string json;
+  double orientation_noise_deg = -1.0;  ///< < 0: positions only
+  double outliers = 0.0;
+  std::vector<double> world;  ///< x, y, z (mm), rx, ry, rz (deg): the instrument's frame
 };
 
 std::string defaultTrueModelPath(const std::string& output) {
@@ -38,7 +45,24 @@ int runSimulate(const SimulateOptions& o) {
   if (o.length_error_mm < 0 || o.angle_error_rad < 0) {
     throw InputError("--length-error-mm and --angle-error-rad must not be negative");
   }
-  const KinematicModel model = loadModelForCli(o.model);
+  if (!(o.outliers >= 0.0 && o.outliers <= 1.0)) {
+    throw InputError("--outliers must be a fraction in [0, 1] (got " + std::to_string(o.outliers) +
+                     ")");
+  }
+  if (!o.world.empty() && o.world.size() != 6) {
+    throw InputError("--world takes 6 values, x,y,z in mm and rx,ry,rz in deg (got " +
+                     std::to_string(o.world.size()) + ")");
+  }
+  KinematicModel model = loadModelForCli(o.model);
+  if (!o.world.empty()) {
+    // The instrument stands elsewhere: the robot's base as seen from it.
+    Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
+    T_world_base.translation() = Eigen::Vector3d(o.world[0], o.world[1], o.world[2]);
+    T_world_base.linear() =
+        rotationFromRollPitchYaw(o.world[3] * kDegToRad, o.world[4] * kDegToRad,
+                                 o.world[5] * kDegToRad);
+    model = withWorldFrame(model, T_world_base);
+  }
   const NoiseModel noise = NoiseModel::parse(o.noise);
   const std::string true_model_path =
       o.true_model.empty() ? defaultTrueModelPath(o.output) : o.true_model;
@@ -49,7 +73,13 @@ int runSimulate(const SimulateOptions& o) {
   const Eigen::VectorXd true_error =
       drawParameterErrors(model, {o.length_error_mm, o.angle_error_rad}, rng);
   const auto qs = randomConfigurations(model, o.poses, rng);
-  MeasurementSet data = simulateMeasurements(model, true_error, qs, noise, rng);
+  SimulatedInstrument instrument;
+  instrument.position_noise = noise;
+  instrument.measure_orientation = o.orientation_noise_deg >= 0.0;
+  instrument.orientation_noise_rad = std::max(0.0, o.orientation_noise_deg) * kDegToRad;
+  instrument.outlier_fraction = o.outliers;
+  std::vector<int> outliers;
+  MeasurementSet data = simulateInstrument(model, true_error, qs, instrument, rng, &outliers);
 
   KinematicModel true_robot = withCorrections(model, true_error);
   true_robot.name = model.name + "-true";
@@ -74,10 +104,17 @@ int runSimulate(const SimulateOptions& o) {
                         {"true_error", true_error[k]}});
     }
     report["true_errors"] = errors;
+    nlohmann::json lines = nlohmann::json::array();
+    for (int i : outliers) lines.push_back(i);
+    report["outlier_rows"] = lines;
     writeJson(report, o.json);
   }
-  fmt::print("simulated {} poses of {} (noise: {}, seed {})\n", o.poses, model.name,
-             noise.describe(), o.seed);
+  fmt::print("simulated {} poses of {} (noise: {}{}, seed {}){}\n", o.poses, model.name,
+             noise.describe(),
+             instrument.measure_orientation
+                 ? fmt::format(", orientation noise {} deg", o.orientation_noise_deg)
+                 : "",
+             o.seed, outliers.empty() ? "" : fmt::format("; {} gross outliers", outliers.size()));
   fmt::print("measurements: {}\ntrue model:   {}\n", o.output, true_model_path);
   return kExitOk;
 }
@@ -101,7 +138,16 @@ CommandRunner addSimulateCommand(CLI::App& app) {
                   "True length errors are uniform in +-this (mm)")->capture_default_str();
   sub->add_option("--angle-error-rad", o->angle_error_rad,
                   "True angle errors are uniform in +-this (rad)")->capture_default_str();
-  sub->add_option("--json", o->json, "Also write the true errors as JSON");
+  sub->add_option("--json", o->json, "Also write the true errors (and outlier rows) as JSON");
+  sub->add_option("--orientation-noise-deg", o->orientation_noise_deg,
+                  "Measure orientations too (6-D), with this Gaussian noise per axis (deg)");
+  sub->add_option("--outliers", o->outliers,
+                  "Fraction of measurements given a gross error of 10 to 50 mm")
+      ->capture_default_str();
+  sub->add_option("--world", o->world,
+                  "The instrument's frame: the robot base at x,y,z (mm), rx,ry,rz (deg, "
+                  "R = Rz Ry Rx) in it")
+      ->delimiter(',');
   return [o] { return runSimulate(*o); };
 }
 
