@@ -1,8 +1,54 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds kincal with warnings as errors, and runs every test.
+# What CI runs (.ci/run): installs the dependencies, then
+#   1. builds everything with warnings as errors and runs every test (build-test);
+#   2. builds the tests with AddressSanitizer and UndefinedBehaviorSanitizer and runs them all
+#      (scripts/sanitize.sh, build-sanitize);
+#   3. runs each libFuzzer harness for KINCAL_FUZZ_SECONDS (default 60; scripts/fuzz.sh,
+#      build-fuzz).
+# Stages 2 and 3 run even when the other fails; the script fails when any stage did. Each stage's
+# time is printed at the end. KINCAL_SANITIZE=0 or KINCAL_FUZZ_SECONDS=0 skips a stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build-test -DCMAKE_BUILD_TYPE=Release -DKINCAL_WERROR=ON
-cmake --build build-test -j"$(nproc)"
-ctest --test-dir build-test --output-on-failure -j"$(nproc)"
+jobs="${KINCAL_JOBS:-$(nproc)}"
+export KINCAL_JOBS="$jobs"
+build="${KINCAL_TEST_BUILD_DIR:-build-test}"
+
+summary=()
+failed=0
+stage() {
+  local name="$1"
+  shift
+  local start=$SECONDS status=0
+  echo "=== $name"
+  "$@" || status=$?
+  local took=$((SECONDS - start))
+  summary+=("$(printf '%-34s %4d:%02d  %s' "$name" $((took / 60)) $((took % 60)) \
+    "$([ $status -eq 0 ] && echo ok || echo "FAILED (exit $status)")")")
+  [ $status -eq 0 ] || failed=1
+  return $status
+}
+report() {
+  echo "=== stages (min:s)"
+  printf '%s\n' "${summary[@]}"
+}
+
+# (Called in a condition, where set -e does not apply: hence the &&.)
+build_and_test() {
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DKINCAL_WERROR=ON &&
+    cmake --build "$build" -j"$jobs" &&
+    ctest --test-dir "$build" --output-on-failure -j"$jobs"
+}
+
+if ! stage "build and test" build_and_test; then
+  report
+  exit 1
+fi
+if [ "${KINCAL_SANITIZE:-1}" != 0 ]; then
+  stage "tests under ASan and UBSan" bash scripts/sanitize.sh || true
+fi
+if [ "${KINCAL_FUZZ_SECONDS:-60}" != 0 ]; then
+  stage "fuzzing, ${KINCAL_FUZZ_SECONDS:-60} s per harness" bash scripts/fuzz.sh "${KINCAL_FUZZ_SECONDS:-60}" || true
+fi
+report
+exit $failed

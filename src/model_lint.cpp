@@ -53,6 +53,68 @@ std::string jointName(const KinematicModel& model, int k) {
   return model.joints[static_cast<size_t>(model.chain[static_cast<size_t>(k)].joint)].name;
 }
 
+/// A model whose lengths all stay below this (mm) was probably written in metres with mm units.
+constexpr double kSmallestPlausibleLength_mm = 5.0;
+/// A length above this (mm, 50 m) was probably written in millimetres with m units.
+constexpr double kLargestPlausibleLength_mm = 50000.0;
+/// An angle or revolute limit above this (rad, two turns) was probably written in degrees with
+/// rad units.
+constexpr double kLargestPlausibleAngle_rad = 4.0 * kPi;
+/// Joint limits of this magnitude or more mean "none".
+constexpr double kNoLimit = 1e300;
+
+/// Warnings for values that do not fit the units the model file states: all lengths tiny (metres
+/// written where the file says mm), a huge length (mm where it says m), an angle of more than two
+/// turns (degrees where it says rad).
+void lintUnits(const KinematicModel& model, std::vector<LintWarning>* warnings) {
+  const ElementaryTransform* longest = nullptr;
+  const ElementaryTransform* widest = nullptr;
+  for (const ElementaryTransform& t : model.chain) {
+    if (!std::isfinite(t.nominal)) continue;
+    const ElementaryTransform*& extreme = t.isRotation() ? widest : longest;
+    if (extreme == nullptr || std::abs(t.nominal) > std::abs(extreme->nominal)) extreme = &t;
+  }
+  const std::string row_of_longest =
+      longest == nullptr ? "" : longest->parameter_name.substr(0, longest->parameter_name.rfind('.'));
+  if (longest != nullptr && std::abs(longest->nominal) > 0.0 &&
+      std::abs(longest->nominal) < kSmallestPlausibleLength_mm) {
+    warnings->push_back(
+        {row_of_longest,
+         fmt::format("every length of the model is below {:g} mm (the longest is {} = {:g} mm); "
+                     "were they written in metres? (then the file states units: {{length: m}})",
+                     kSmallestPlausibleLength_mm, longest->parameter_name, longest->nominal)});
+  }
+  if (longest != nullptr && std::abs(longest->nominal) > kLargestPlausibleLength_mm) {
+    warnings->push_back(
+        {row_of_longest,
+         fmt::format("the model's lengths reach {:g} m ({} = {:g} mm); were they written in "
+                     "millimetres? (then the file states units: {{length: mm}})",
+                     std::abs(longest->nominal) / 1000.0, longest->parameter_name,
+                     longest->nominal)});
+  }
+  std::string angle_name;
+  double angle = 0.0;
+  if (widest != nullptr) {
+    angle_name = widest->parameter_name;
+    angle = std::abs(widest->nominal);
+  }
+  for (const Joint& joint : model.joints) {
+    if (joint.type != JointType::kRevolute) continue;
+    for (const double limit : {joint.lower, joint.upper}) {
+      if (std::abs(limit) < kNoLimit && std::abs(limit) > angle) {
+        angle = std::abs(limit);
+        angle_name = "the limit of joint " + joint.name;
+      }
+    }
+  }
+  if (angle > kLargestPlausibleAngle_rad) {
+    warnings->push_back(
+        {"", fmt::format("the model's angles reach {:g} rad ({}), more than two turns; were they "
+                         "written in degrees? (then the file states units: {{angle: deg}})",
+                         angle, angle_name)});
+  }
+}
+
 }  // namespace
 
 std::vector<LintWarning> lintModel(const KinematicModel& model, double parallel_tolerance_rad) {
@@ -84,6 +146,7 @@ std::vector<LintWarning> lintModel(const KinematicModel& model, double parallel_
                      row.name, dh ? "dh" : "mdh", pair, angle_rad * kRadToDeg,
                      dh ? "DH" : "modified DH")});
   }
+  lintUnits(model, &warnings);
   return warnings;
 }
 

@@ -13,8 +13,6 @@
 #include <string>
 #include <vector>
 
-#include "kincal/input_error.hpp"
-#include "kincal/io/urdf.hpp"
 #include "test_support.hpp"
 
 namespace kincal {
@@ -111,42 +109,6 @@ std::vector<std::string> filesIn(const std::string& dir) {
   return names;
 }
 
-/// What a run gave: like testing::CliRun.
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-/// "library:readUrdf FILE [base=LINK] [tip=LINK]": the kincal program has no URDF input, so the
-/// URDF reader is called here, its errors reported as the program reports an InputError.
-Outcome runLibrary(const std::vector<std::string>& args) {
-  Outcome outcome;
-  if (args.empty() || args[0] != "library:readUrdf" || args.size() < 2) {
-    outcome.exit_code = 1;
-    outcome.err = "unknown library call";
-    return outcome;
-  }
-  UrdfImportOptions options;
-  for (size_t i = 2; i < args.size(); ++i) {
-    if (args[i].rfind("base=", 0) == 0) options.base_link = args[i].substr(5);
-    if (args[i].rfind("tip=", 0) == 0) options.tip_link = args[i].substr(4);
-  }
-  try {
-    const KinematicModel model = readUrdf(args[1], options);
-    outcome.out = model.name + ": " + std::to_string(jointCount(model)) + " joints, " +
-                  std::to_string(parameterCount(model)) + " parameters\n";
-    outcome.exit_code = 0;
-  } catch (const InputError& e) {
-    outcome.err = std::string("kincal: error: ") + e.what() + "\n";
-    outcome.exit_code = 2;
-  } catch (const std::exception& e) {
-    outcome.err = std::string("kincal: internal error: ") + e.what() + "\n";
-    outcome.exit_code = 4;
-  }
-  return outcome;
-}
-
 class BadInputCorpus : public ::testing::TestWithParam<CorpusCase> {};
 
 TEST_P(BadInputCorpus, GivesTheDocumentedOutcome) {
@@ -180,13 +142,7 @@ TEST_P(BadInputCorpus, GivesTheDocumentedOutcome) {
   const std::string folder = file.empty() ? std::string() : fs::path(file).parent_path().string();
   const auto folder_before = folder.empty() ? decltype(snapshotFolder("")){} : snapshotFolder(folder);
 
-  Outcome run;
-  if (!args.empty() && args[0].rfind("library:", 0) == 0) {
-    run = runLibrary(args);
-  } else {
-    const testing::CliRun cli = testing::runCli(args);
-    run = {cli.exit_code, cli.out, cli.err};
-  }
+  const testing::CliRun run = testing::runCli(args);
 
   std::vector<std::string> failures;
   bool pending = false;

@@ -1,8 +1,10 @@
 #include "kincal/io/model_yaml.hpp"
 
 #include <fmt/format.h>
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <map>
@@ -157,11 +159,18 @@ class ModelParser {
   explicit ModelParser(std::string source) : source_(std::move(source)) {}
 
   KinematicModel parse(const std::string& text) {
+    refuseXml(text);
     YAML::Node root;
     try {
       root = YAML::Load(text);
+    } catch (const YAML::DeepRecursion& e) {
+      fail(e.mark.is_null() ? 0 : e.mark.line + 1,
+           fmt::format("YAML syntax error: the document is nested too deeply ({} levels of lists "
+                       "or maps); a kincal model needs only a few",
+                       e.depth()));
     } catch (const YAML::Exception& e) {
-      fail(e.mark.is_null() ? 0 : e.mark.line + 1, "YAML syntax error: " + e.msg);
+      const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+      fail(line, "YAML syntax error: " + e.msg + tabHint(text, line));
     }
     try {
       parseRoot(root);
@@ -191,6 +200,38 @@ class ModelParser {
   }
   [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
     fail(lineOf(node), message);
+  }
+
+  /// A URDF (or other XML) given as a model: say so, rather than report a YAML error.
+  void refuseXml(const std::string& text) const {
+    size_t at = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+    at = text.find_first_not_of(" \t\r\n", at);
+    if (at == std::string::npos || text[at] != '<') return;
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+    const bool urdf = text.find("<robot") != std::string::npos;
+    fail(line, fmt::format("the file is XML{}, not a kincal model; a model file is YAML beginning "
+                           "with 'kincal_model: 1' (docs/model-format.md){}",
+                           urdf ? " (a URDF robot description?)" : "",
+                           urdf ? "; a URDF is read from a file whose name ends in .urdf "
+                                  "(docs/urdf.md)"
+                                : ""));
+  }
+
+  /// "; line 4 is indented with a tab, which YAML does not allow" when it is.
+  static std::string tabHint(const std::string& text, int line) {
+    if (line <= 0) return "";
+    size_t begin = 0;
+    for (int n = 1; n < line && begin != std::string::npos; ++n) {
+      begin = text.find('\n', begin);
+      if (begin != std::string::npos) ++begin;
+    }
+    if (begin == std::string::npos) return "";
+    const size_t indent_end = text.find_first_not_of(" \t", begin);
+    const size_t end = indent_end == std::string::npos ? text.size() : indent_end;
+    if (text.find('\t', begin) >= end) return "";
+    return fmt::format("; line {} is indented with a tab, which YAML does not allow: indent with "
+                       "spaces",
+                       line);
   }
 
   // --- Scalars and maps ---
@@ -256,8 +297,13 @@ class ModelParser {
   }
 
   double lengthValue(const YAML::Node& node, const std::string& what) const {
-    return number(node, what, "a length in " + unitName(length_unit_)) *
-           millimetresPer(length_unit_);
+    const double value = number(node, what, "a length in " + unitName(length_unit_));
+    const double mm = value * millimetresPer(length_unit_);
+    if (!std::isfinite(mm)) {
+      fail(node, fmt::format("{}: '{}' {} is not a finite length in mm; expected a length in {}",
+                             what, node.Scalar(), unitName(length_unit_), unitName(length_unit_)));
+    }
+    return mm;
   }
   double angleValue(const YAML::Node& node, const std::string& what) const {
     return number(node, what, "an angle in " + unitName(angle_unit_)) * radiansPer(angle_unit_);

@@ -23,6 +23,10 @@ namespace {
 constexpr double kSmallestPlausibleJoint_deg = 6.3;
 /// Revolute joint values stated in rad with a magnitude above this (two turns) look like degrees.
 constexpr double kLargestPlausibleJoint_rad = 4.0 * kPi;
+/// TCP positions stated in mm whose magnitudes all stay below this look like metres.
+constexpr double kSmallestPlausiblePosition_mm = 5.0;
+/// TCP positions stated in m with a magnitude above this look like millimetres.
+constexpr double kLargestPlausiblePosition_m = 50.0;
 
 /// What a column holds.
 enum class ColumnKind { kTarget, kJoint, kX, kY, kZ, kRoll, kPitch, kYaw };
@@ -255,15 +259,17 @@ class ProgramParser {
             : (units_.length ? std::optional<std::string>(unitName(*units_.length)) : std::nullopt);
     if (!unit.empty() && option && *option != unit) {
       fail(line, fmt::format("column '{}': contradictory units: the header says {} but the {} "
-                             "unit given as an option is {}",
-                             header, unit, column.angle ? "angle" : "length", *option));
+                             "unit given as an option is {} (--{}-unit {})",
+                             header, unit, column.angle ? "angle" : "length", *option,
+                             column.angle ? "angle" : "length", *option));
     }
     if (unit.empty() && !option) {
       fail(line,
            fmt::format("column '{}' states no unit; name it {}{} or {}{}, or give the {} unit "
-                       "of columns without a suffix as an option",
+                       "of columns without a suffix as an option (--{}-unit {})",
                        header, base, column.angle ? "_deg" : "_mm", base,
-                       column.angle ? "_rad" : "_m", column.angle ? "angle" : "length"));
+                       column.angle ? "_rad" : "_m", column.angle ? "angle" : "length",
+                       column.angle ? "angle" : "length", column.angle ? "deg|rad" : "mm|m"));
     }
     column.unit = unit.empty() ? *option : unit;
     column.internal_per_unit = column.angle ? radiansPer(*parseAngleUnit(column.unit))
@@ -401,6 +407,16 @@ class ProgramParser {
              fmt::format("column '{}': '{}' is not a finite number", column.header, field));
       }
       const double internal = value * column.internal_per_unit;
+      if (!std::isfinite(internal)) {
+        fail(line.number, fmt::format("column '{}': '{}' {} is not a finite {} in {}",
+                                      column.header, field, column.unit,
+                                      column.angle ? "angle" : "length",
+                                      column.angle ? "rad" : "mm"));
+      }
+      if (isPosition(column.kind)) {
+        double& largest = largest_position_[column.unit];
+        largest = std::max(largest, std::abs(value));
+      }
       switch (column.kind) {
         case ColumnKind::kJoint:
           t.q[column.joint] = internal;
@@ -454,6 +470,25 @@ class ProgramParser {
       const auto found = largest_joint_.find(unit);
       return found == largest_joint_.end() ? -1.0 : found->second;
     };
+    const auto largest_position = [&](const char* unit) {
+      const auto found = largest_position_.find(unit);
+      return found == largest_position_.end() ? -1.0 : found->second;
+    };
+    const double position_mm = largest_position("mm");
+    if (position_mm > 0.0 && position_mm < kSmallestPlausiblePosition_mm) {
+      warn(header_line,
+           fmt::format("every x, y, z value is below {} in magnitude although the columns say mm; "
+                       "were the positions written in metres? (then name the columns x_m, y_m, "
+                       "z_m)",
+                       kSmallestPlausiblePosition_mm));
+    }
+    const double position_m = largest_position("m");
+    if (position_m > kLargestPlausiblePosition_m) {
+      warn(header_line,
+           fmt::format("x, y, z values reach {} although the columns say m; were the positions "
+                       "written in millimetres? (then name the columns x_mm, y_mm, z_mm)",
+                       detail::formatDecimal(position_m)));
+    }
     const double deg = largest("deg");
     if (deg > 0.0 && deg < kSmallestPlausibleJoint_deg) {
       warn(header_line,
@@ -477,6 +512,7 @@ class ProgramParser {
   std::vector<Column> columns_;
   std::map<std::string, int> labels_;            ///< target label -> first line with it
   std::map<std::string, double> largest_joint_;  ///< largest revolute joint magnitude per unit
+  std::map<std::string, double> largest_position_;  ///< largest x, y, z magnitude per unit
 };
 
 /// The unit each joint is written in: the program's, else the options', else deg / mm.

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -42,6 +43,58 @@ std::string nameList(const std::vector<std::string>& names, size_t max = 40) {
   for (size_t i = 0; i < names.size() && i < max; ++i)
     out += (i > 0 ? ", " : "") + quoted(names[i]);
   if (names.size() > max) out += fmt::format(", ... ({} in all)", names.size());
+  return out;
+}
+
+/// Offset of the first byte of `text` that is not valid UTF-8 or is a control character (tab,
+/// line feed and carriage return allowed when `allow_line_breaks`), or npos.
+size_t firstBadByte(const std::string& text, bool allow_line_breaks) {
+  for (size_t i = 0; i < text.size();) {
+    const auto byte = static_cast<unsigned char>(text[i]);
+    const bool line_break = byte == '\t' || byte == '\n' || byte == '\r';
+    if ((byte < 0x20 && !(allow_line_breaks && line_break)) || byte == 0x7F) return i;
+    size_t length = 1;
+    std::uint32_t code = byte;
+    if (byte >= 0xF0 && byte <= 0xF4) {
+      length = 4;
+      code = byte & 0x07U;
+    } else if (byte >= 0xE0) {
+      length = byte <= 0xEF ? 3 : 0;
+      code = byte & 0x0FU;
+    } else if (byte >= 0xC2) {
+      length = 2;
+      code = byte & 0x1FU;
+    } else if (byte >= 0x80) {
+      length = 0;  // a continuation byte first, or an overlong C0/C1
+    }
+    if (length == 0 || i + length > text.size()) return i;
+    for (size_t k = 1; k < length; ++k) {
+      const auto next = static_cast<unsigned char>(text[i + k]);
+      if ((next & 0xC0U) != 0x80U) return i;
+      code = (code << 6) | (next & 0x3FU);
+    }
+    const std::uint32_t smallest = length == 2 ? 0x80 : length == 3 ? 0x800 : 0x10000;
+    if (length > 1 && (code < smallest || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF))) {
+      return i;
+    }
+    i += length;
+  }
+  return std::string::npos;
+}
+
+/// True for valid UTF-8 without control characters: a name that an XML writer can write and a
+/// reader read back unchanged.
+bool isCleanText(const std::string& text) {
+  return firstBadByte(text, false) == std::string::npos;
+}
+
+/// `text` with bytes that are not printable ASCII written as \xNN, for a message.
+std::string shownText(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    out += byte >= 0x20 && byte < 0x7F ? std::string(1, c) : fmt::format("\\x{:02X}", byte);
+  }
   return out;
 }
 
@@ -133,6 +186,7 @@ class UrdfReader {
       : source_(std::move(source)), options_(std::move(options)) {}
 
   KinematicModel read(const std::string& text) {
+    checkEncoding(text);
     indexXml(text);
     checkTree();
     std::vector<std::string> errors;
@@ -154,6 +208,21 @@ class UrdfReader {
 
   // --- The XML structure ---
 
+  /// XML text is UTF-8 here (what URDF files are); anything else is refused before TinyXML sees
+  /// it, whose UTF-8 handling reads past the end of the text on a truncated multi-byte sequence.
+  void checkEncoding(const std::string& text) const {
+    const size_t bad = firstBadByte(text, true);
+    if (bad == std::string::npos) return;
+    const size_t line_start = bad == 0 ? std::string::npos : text.rfind('\n', bad - 1);
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + bad, '\n'));
+    const size_t column = bad - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
+    const auto byte = static_cast<unsigned char>(text[bad]);
+    fail(line, fmt::format("{} (byte 0x{:02X} in column {}); a URDF is XML text in UTF-8",
+                           byte < 0x80 ? "a control character that XML does not allow"
+                                       : "the text is not valid UTF-8",
+                           byte, column));
+  }
+
   void indexXml(const std::string& text) {
     document_.Parse(text.c_str(), nullptr, TIXML_ENCODING_UTF8);
     if (document_.Error()) {
@@ -171,11 +240,13 @@ class UrdfReader {
                                       : std::string()));
     }
     if (const char* name = robot_->Attribute("name")) robot_name_ = name;
+    checkName(robot_name_, "the robot's name", robot_->Row());
 
     for (const TiXmlElement* e = robot_->FirstChildElement("link"); e != nullptr;
          e = e->NextSiblingElement("link")) {
       const char* name = e->Attribute("name");
       if (name == nullptr || *name == '\0') fail(e->Row(), "a <link> has no name attribute");
+      checkName(name, "a link name", e->Row());
       const auto earlier = link_index_.find(name);
       if (earlier != link_index_.end()) {
         fail(e->Row(), fmt::format("link '{}' is defined twice (first at line {})", name,
@@ -193,6 +264,7 @@ class UrdfReader {
       const char* name = e->Attribute("name");
       if (name == nullptr || *name == '\0') fail(joint.line, "a <joint> has no name attribute");
       joint.name = name;
+      checkName(joint.name, "a joint name", joint.line);
       const auto earlier = joint_index_.find(joint.name);
       if (earlier != joint_index_.end()) {
         fail(joint.line, fmt::format("joint '{}' is defined twice (first at line {})", joint.name,
@@ -215,6 +287,15 @@ class UrdfReader {
       joint_index_[joint.name] = static_cast<int>(joints_.size());
       joints_.push_back(joint);
     }
+  }
+
+  /// Names become the model's joint and row names and are written back into URDF and YAML files:
+  /// they must be text.
+  void checkName(const std::string& name, const char* what, int line) const {
+    if (isCleanText(name)) return;
+    fail(line, fmt::format("{} '{}' is not valid UTF-8 text without control characters "
+                           "(line breaks, tabs); expected a plain name",
+                           what, shownText(name)));
   }
 
   /// The link named by the joint's <parent link="..."/> or <child link="..."/>.
@@ -311,6 +392,21 @@ class UrdfReader {
                                  nameList(cycle_joints), on_cycle, path));
   }
 
+  /// The line of the element of `joint` that urdfdom's messages complain about ("Malformed parent
+  /// origin element for joint [j1]"), else of the joint itself.
+  static int lineOfJointPart(const XmlJoint& joint, const std::vector<std::string>& errors) {
+    static const char* const kParts[] = {"origin", "axis",     "limit",      "mimic",
+                                         "safety", "dynamics", "calibration"};
+    for (const std::string& error : errors) {
+      for (const char* part : kParts) {
+        if (error.find(part) == std::string::npos) continue;
+        const std::string element = std::string(part) == "safety" ? "safety_controller" : part;
+        return childLine(joint.element, element.c_str());
+      }
+    }
+    return joint.line;
+  }
+
   /// urdfdom refused the file although its structure is sound: report what it said, at the line
   /// of the first joint or link its messages name ("[name]").
   [[noreturn]] void failUrdfdom(const std::vector<std::string>& errors) const {
@@ -324,7 +420,7 @@ class UrdfReader {
         if (close == std::string::npos) break;
         const std::string name = error.substr(open + 1, close - open - 1);
         if (joint_index_.count(name) != 0) {
-          line = joints_[static_cast<size_t>(joint_index_.at(name))].line;
+          line = lineOfJointPart(joints_[static_cast<size_t>(joint_index_.at(name))], errors);
         } else if (link_index_.count(name) != 0) {
           line = links_[static_cast<size_t>(link_index_.at(name))].line;
         }

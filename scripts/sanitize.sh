@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Builds kincal and its tests with AddressSanitizer and UndefinedBehaviorSanitizer
+# (-DKINCAL_SANITIZE=ON) and runs the whole test suite; any finding fails the run.
+#
+#   scripts/sanitize.sh                 # build in build-sanitize, run every test
+#   KINCAL_SANITIZE_BUILD_DIR=dir scripts/sanitize.sh
+#
+# The build is -O1 with debug information and with assertions on (no NDEBUG), so that Eigen's
+# index checks run too. The benchmarks are not built. ASan stops at the first error and reports
+# leaks; UBSan stops at the first finding (the build uses -fno-sanitize-recover=undefined) and
+# prints its stack. KINCAL_JOBS sets the parallelism (default: the number of cores).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dir="${KINCAL_SANITIZE_BUILD_DIR:-build-sanitize}"
+jobs="${KINCAL_JOBS:-$(nproc)}"
+
+cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -DKINCAL_SANITIZE=ON -DKINCAL_WERROR=ON -DKINCAL_BUILD_BENCHMARKS=OFF
+cmake --build "$dir" -j"$jobs"
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-}"
+# Sanitizer reports go to stderr, which ctest shows for a failing test.
+ctest --test-dir "$dir" --output-on-failure -j"$jobs" --timeout 1500
