@@ -14,8 +14,11 @@ cd "$(dirname "$0")/.."
 dir="${KINCAL_SANITIZE_BUILD_DIR:-build-sanitize}"
 jobs="${KINCAL_JOBS:-$(nproc)}"
 
+# Warnings are the normal build's business (scripts/test.sh builds with -Werror); here GCC's
+# -Wmaybe-uninitialized gives false alarms in libstdc++'s <regex> under ASan, so it is off.
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
-  -DKINCAL_SANITIZE=ON -DKINCAL_WERROR=ON -DKINCAL_BUILD_BENCHMARKS=OFF
+  -DCMAKE_CXX_FLAGS="-Wno-maybe-uninitialized" -DKINCAL_SANITIZE=ON -DKINCAL_WERROR=OFF \
+  -DKINCAL_BUILD_BENCHMARKS=OFF
 cmake --build "$dir" -j"$jobs"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:check_initialization_order=1:detect_stack_use_after_return=1}"
