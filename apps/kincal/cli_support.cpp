@@ -129,6 +129,19 @@ MeasurementSet readMeasurementsForCli(const std::string& path, const KinematicMo
   return data;
 }
 
+void requireOutputFolders(const std::vector<std::string>& outputs) {
+  for (const std::string& output : outputs) {
+    if (output.empty()) continue;
+    const size_t slash = output.rfind('/');
+    if (slash == std::string::npos || slash == 0) continue;
+    struct stat folder {};
+    const std::string parent = output.substr(0, slash);
+    if (stat(parent.c_str(), &folder) != 0 || !S_ISDIR(folder.st_mode)) {
+      throw InputError(output, 0, "cannot write: No such file or directory");
+    }
+  }
+}
+
 void refuseToOverwriteInputs(const std::string& output, const std::vector<std::string>& inputs) {
   struct stat out_stat {};
   if (stat(output.c_str(), &out_stat) != 0) return;  // does not exist yet

@@ -55,6 +55,11 @@ MeasurementSet readMeasurementsForCli(const std::string& path, const KinematicMo
 /// overwritten.
 void refuseToOverwriteInputs(const std::string& output, const std::vector<std::string>& inputs);
 
+/// Throws InputError "PATH: cannot write: No such file or directory" when the folder of an
+/// output does not exist, so that a command fails before it writes any of its outputs rather
+/// than after the first.
+void requireOutputFolders(const std::vector<std::string>& outputs);
+
 /// Writes `document` as indented JSON to `path`, atomically.
 void writeJson(const nlohmann::json& document, const std::string& path);
 

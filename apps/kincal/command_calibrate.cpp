@@ -160,6 +160,7 @@ int runCalibrate(CalibrateOptions o) {
                          ? o.report
                          : (std::filesystem::path(o.output).replace_extension("").string() +
                             "-report"));
+  requireOutputFolders({o.output, o.json, o.export_urdf, o.export_table});
   for (const std::string& out : {o.output, o.json, o.export_urdf, o.export_table}) {
     if (!out.empty()) refuseToOverwriteInputs(out, {o.model, o.data, o.validation});
   }

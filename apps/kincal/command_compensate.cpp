@@ -125,6 +125,7 @@ int runCompensate(const CompensateOptions& o) {
   const RobotProgram program = readProgramCsv(o.targets, nominal, units, &warnings);
   for (const InputWarning& w : warnings) fmt::print(stderr, "kincal: {}\n", w.format());
   const std::vector<std::string> inputs = {o.nominal, o.calibrated, o.targets};
+  requireOutputFolders({o.output, o.json});
   refuseToOverwriteInputs(o.output, inputs);
   if (!o.json.empty()) {
     refuseToOverwriteInputs(o.json, inputs);

@@ -66,6 +66,7 @@ int runSimulate(const SimulateOptions& o) {
   const NoiseModel noise = NoiseModel::parse(o.noise);
   const std::string true_model_path =
       o.true_model.empty() ? defaultTrueModelPath(o.output) : o.true_model;
+  requireOutputFolders({o.output, true_model_path, o.json});
   refuseToOverwriteInputs(o.output, {o.model});
   refuseToOverwriteInputs(true_model_path, {o.model});
 

@@ -2,6 +2,7 @@
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <exception>
 #include <utility>
 #include <vector>
@@ -31,6 +32,22 @@ int main(int argc, char** argv) {
   add(addStudyCommand);
   add(addCompensateCommand);
   add(addPlanCommand);
+  // A first word that is neither an option nor a subcommand: say so by name (CLI11 would only
+  // say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string known;
+    bool found = false;
+    for (const auto& [sub, runner] : commands) {
+      found = found || sub->get_name() == word;
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::fprintf(stderr, "kincal: error: unknown subcommand '%s'; expected one of: %s (see "
+                   "kincal --help)\n", word.c_str(), known.c_str());
+      return kExitUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

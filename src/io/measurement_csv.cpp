@@ -160,7 +160,8 @@ std::string lowercase(std::string text) {
 }
 
 /// Splits one CSV line at commas. A field may be double-quoted ("a, b"), with "" for a quote.
-std::vector<std::string> splitFields(const std::string& line) {
+/// `unclosed`, when given, is set when a quoted field runs to the end of the line.
+std::vector<std::string> splitFields(const std::string& line, bool* unclosed = nullptr) {
   std::vector<std::string> fields;
   std::string field;
   bool quoted = false;
@@ -186,6 +187,20 @@ std::vector<std::string> splitFields(const std::string& line) {
     }
   }
   fields.push_back(trim(field));
+  if (unclosed != nullptr) *unclosed = quoted;
+  return fields;
+}
+
+/// The fields of a line of `source`; throws InputError when a quoted field is not closed.
+std::vector<std::string> splitFieldsOf(const std::string& source, int line_number,
+                                       const std::string& line) {
+  bool unclosed = false;
+  std::vector<std::string> fields = splitFields(line, &unclosed);
+  if (unclosed) {
+    throw InputError(source, line_number,
+                     "a quoted field is not closed: a '\"' opens a field that the line does not "
+                     "close; expected a closing '\"' (write \"\" for a quote inside a field)");
+  }
   return fields;
 }
 
@@ -687,7 +702,12 @@ class CsvParser {
   }
 
   void parseHeader(const Line& line) {
-    const std::vector<std::string> fields = splitFields(line.text);
+    const std::vector<std::string> fields = splitFieldsOf(source_, line.number, line.text);
+    if (fields.size() == 1 && line.text.find(';') != std::string::npos) {
+      fail(line.number,
+           "the header is one column holding ';': fields are separated by commas (,) in a "
+           "measurement file; export the file with commas as separators");
+    }
     const std::vector<std::string> names =
         renamedHeader(fields, options_.rename, source_, line.number);
     for (size_t i = 0; i < fields.size(); ++i) {
@@ -842,7 +862,7 @@ class CsvParser {
   }
 
   Measurement parseRow(const Line& line) {
-    const std::vector<std::string> fields = splitFields(line.text);
+    const std::vector<std::string> fields = splitFieldsOf(source_, line.number, line.text);
     if (fields.size() != columns_.size()) {
       fail(line.number, rowFieldCountMessage(fields.size(), columns_.size()));
     }
@@ -892,6 +912,12 @@ class CsvParser {
                                       display(column), field));
       }
       const double internal = value * column.internal_per_unit;
+      if (!std::isfinite(internal)) {
+        fail(line.number, fmt::format("column {}: '{}' {} is not a finite {} in {}",
+                                      display(column), field, column.unit,
+                                      column.quantity == Quantity::kAngle ? "angle" : "length",
+                                      column.quantity == Quantity::kAngle ? "rad" : "mm"));
+      }
       switch (column.kind) {
         case ColumnKind::kJoint:
           noteMagnitude(column, value);
@@ -1117,7 +1143,8 @@ std::vector<std::string> parseTargetNames(const std::string& text, const std::st
                      "the file has no header line; expected a header naming the columns "
                      "followed by one row per pose");
   }
-  const std::vector<std::string> header = splitFields(lines.front().text);
+  const std::vector<std::string> header =
+      splitFieldsOf(source_name, lines.front().number, lines.front().text);
   const std::vector<std::string> names =
       renamedHeader(header, options.rename, source_name, lines.front().number);
   const auto column = std::find(names.begin(), names.end(), "target");
@@ -1125,7 +1152,8 @@ std::vector<std::string> parseTargetNames(const std::string& text, const std::st
   if (column == names.end()) return targets;
   const size_t index = static_cast<size_t>(column - names.begin());
   for (size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string> fields = splitFields(lines[i].text);
+    const std::vector<std::string> fields =
+        splitFieldsOf(source_name, lines[i].number, lines[i].text);
     if (fields.size() != header.size()) {
       throw InputError(source_name, lines[i].number,
                        rowFieldCountMessage(fields.size(), header.size()));
