@@ -58,36 +58,37 @@ add_custom_command(
 
 add_library(kincal
   src/input_error.cpp
-  src/units.cpp
-  src/elementary_transform.cpp
-  src/kinematic_model.cpp
-  src/forward_kinematics.cpp
-  src/jacobian.cpp
-  src/measurement.cpp
-  src/orientation.cpp
-  src/error_statistics.cpp
-  src/column_scaling.cpp
-  src/detail/singular_values.cpp
-  src/identifiability.cpp
-  src/levenberg_marquardt.cpp
-  src/robust_loss.cpp
-  src/measurement_residuals.cpp
-  src/suspicious_measurements.cpp
-  src/calibration_pipeline.cpp
-  src/ceres_calibration.cpp
-  src/monte_carlo.cpp
-  src/simulation.cpp
-  src/inverse_kinematics.cpp
-  src/compensation.cpp
-  src/observability.cpp
-  src/pose_planning.cpp
-  src/planning_comparison.cpp
-  src/model_lint.cpp
-  src/builtin_models.cpp
-  src/uncertainty.cpp
-  src/cross_validation.cpp
-  src/frame_registration.cpp
-  src/study.cpp
+  src/random.cpp
+  src/model/units.cpp
+  src/model/elementary_transform.cpp
+  src/model/kinematic_model.cpp
+  src/model/forward_kinematics.cpp
+  src/model/jacobian.cpp
+  src/measure/measurement.cpp
+  src/model/orientation.cpp
+  src/measure/error_statistics.cpp
+  src/identify/column_scaling.cpp
+  src/identify/detail/singular_values.cpp
+  src/identify/identifiability.cpp
+  src/identify/levenberg_marquardt.cpp
+  src/measure/robust_loss.cpp
+  src/measure/measurement_residuals.cpp
+  src/measure/suspicious_measurements.cpp
+  src/identify/calibration_pipeline.cpp
+  src/identify/ceres_calibration.cpp
+  src/campaign/monte_carlo.cpp
+  src/campaign/simulation.cpp
+  src/deploy/inverse_kinematics.cpp
+  src/deploy/compensation.cpp
+  src/identify/observability.cpp
+  src/campaign/pose_planning.cpp
+  src/campaign/planning_comparison.cpp
+  src/model/model_lint.cpp
+  src/io/builtin_models.cpp
+  src/identify/uncertainty.cpp
+  src/identify/cross_validation.cpp
+  src/identify/frame_registration.cpp
+  src/campaign/study.cpp
   src/io/atomic_file.cpp
   src/io/model_yaml.cpp
   src/io/measurement_csv.cpp
@@ -96,6 +97,8 @@ add_library(kincal
   src/io/parameter_table.cpp
   src/io/program_csv.cpp
   src/io/gnuplot_figure.cpp
+  src/io/study_figures.cpp
+  src/io/plan_csv.cpp
   src/io/calibration_report.cpp
   ${KINCAL_BUILTIN_CPP}
 )

@@ -20,14 +20,14 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "kincal/builtin_models.hpp"
-#include "kincal/ceres_calibration.hpp"
-#include "kincal/forward_kinematics.hpp"
-#include "kincal/identifiability.hpp"
-#include "kincal/jacobian.hpp"
-#include "kincal/levenberg_marquardt.hpp"
-#include "kincal/monte_carlo.hpp"
-#include "kincal/simulation.hpp"
+#include "kincal/io/builtin_models.hpp"
+#include "kincal/identify/ceres_calibration.hpp"
+#include "kincal/model/forward_kinematics.hpp"
+#include "kincal/identify/identifiability.hpp"
+#include "kincal/model/jacobian.hpp"
+#include "kincal/identify/levenberg_marquardt.hpp"
+#include "kincal/campaign/monte_carlo.hpp"
+#include "kincal/campaign/simulation.hpp"
 
 namespace kincal::bench {
 namespace {

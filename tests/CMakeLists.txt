@@ -2,8 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test executable per source file under tests/, each linked with the library.
-function(kincal_add_test name)
-  add_executable(${name} ${name}.cpp ${ARGN})
+function(kincal_add_test stage name)
+  add_executable(${name} ${stage}/${name}.cpp ${ARGN})
   target_link_libraries(${name} PRIVATE kincal::kincal kincal_test_support GTest::gtest_main
                         kincal_warnings)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
@@ -18,41 +18,54 @@ target_compile_definitions(kincal_test_support PUBLIC
 target_include_directories(kincal_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Core mathematics
-kincal_add_test(elementary_transform_test)
-kincal_add_test(jacobian_test)
-kincal_add_test(identifiability_test)
-kincal_add_test(levenberg_marquardt_test)
-kincal_add_test(simulation_test)
-kincal_add_test(error_statistics_test)
-kincal_add_test(observability_test)
-kincal_add_test(pose_planning_test)
-kincal_add_test(planning_comparison_test)
-kincal_add_test(inverse_kinematics_test)
-kincal_add_test(compensation_test)
-kincal_add_test(uncertainty_test)
-kincal_add_test(cross_validation_test)
-kincal_add_test(frame_registration_test)
-kincal_add_test(ceres_calibration_test)
-kincal_add_test(monte_carlo_test)
-kincal_add_test(allocation_test)
-kincal_add_test(measurement_model_test)
-kincal_add_test(numerical_robustness_test)
+kincal_add_test(model elementary_transform_test)
+kincal_add_test(model jacobian_test)
+kincal_add_test(identify identifiability_test)
+kincal_add_test(identify levenberg_marquardt_test)
+kincal_add_test(campaign simulation_test)
+kincal_add_test(measure error_statistics_test)
+kincal_add_test(identify observability_test)
+kincal_add_test(campaign pose_planning_test)
+kincal_add_test(campaign planning_comparison_test)
+kincal_add_test(deploy inverse_kinematics_test)
+kincal_add_test(deploy compensation_test)
+kincal_add_test(identify uncertainty_test)
+kincal_add_test(identify cross_validation_test)
+kincal_add_test(identify frame_registration_test)
+kincal_add_test(identify ceres_calibration_test)
+kincal_add_test(campaign monte_carlo_test)
+# The counting operator new of the benchmarks, shared.
+kincal_add_test(identify allocation_test ${PROJECT_SOURCE_DIR}/bench/allocation_counter.cpp)
+target_include_directories(allocation_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+kincal_add_test(measure measurement_model_test)
+kincal_add_test(identify numerical_robustness_test)
 
 # Files and models
-kincal_add_test(model_yaml_test)
-kincal_add_test(measurement_csv_test)
-kincal_add_test(builtin_models_test)
-kincal_add_test(builtin_models_more_test)
-kincal_add_test(model_lint_test)
-kincal_add_test(atomic_file_test)
-kincal_add_test(program_csv_test)
-kincal_add_test(urdf_test)
-kincal_add_test(parameter_table_test)
-kincal_add_test(gnuplot_figure_test)
+kincal_add_test(io model_yaml_test)
+kincal_add_test(io measurement_csv_test)
+kincal_add_test(io builtin_models_test)
+kincal_add_test(io builtin_models_more_test)
+kincal_add_test(model model_lint_test)
+kincal_add_test(io atomic_file_test)
+kincal_add_test(io program_csv_test)
+kincal_add_test(io urdf_test)
+kincal_add_test(io parameter_table_test)
+kincal_add_test(io gnuplot_figure_test)
+kincal_add_test(io umbrella_header_test)
 
 # End to end
-kincal_add_test(calibration_recovery_test)
-kincal_add_test(cli_test)
-kincal_add_test(cli_calibrate_test)
-kincal_add_test(bad_input_corpus_test)
-kincal_add_test(study_test)
+kincal_add_test(identify calibration_recovery_test)
+kincal_add_test(cli cli_test)
+kincal_add_test(cli cli_calibrate_test)
+kincal_add_test(cli bad_input_corpus_test)
+kincal_add_test(campaign study_test)
+
+# The stage check (cmake/check_stages.cmake): passes on the tree, fails on a tree with a
+# deliberate upward include.
+add_test(NAME stage_check_passes_on_the_tree
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_stages.cmake)
+add_test(NAME stage_check_refuses_an_upward_include
+         COMMAND ${CMAKE_COMMAND} -DCHECK=${PROJECT_SOURCE_DIR}/cmake/check_stages.cmake
+                 -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/data/stage_check/upward
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/stage_check_refuses.cmake)

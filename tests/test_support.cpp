@@ -9,8 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "kincal/forward_kinematics.hpp"
-#include "kincal/units.hpp"
+#include "kincal/model/forward_kinematics.hpp"
+#include "kincal/model/units.hpp"
 
 namespace kincal::testing {
 namespace {

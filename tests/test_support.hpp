@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "kincal/jacobian.hpp"
-#include "kincal/kinematic_model.hpp"
-#include "kincal/simulation.hpp"
+#include "kincal/model/jacobian.hpp"
+#include "kincal/model/kinematic_model.hpp"
+#include "kincal/campaign/simulation.hpp"
 
 namespace kincal::testing {
 

@@ -7,13 +7,13 @@
 #include <cmath>
 #include <sstream>
 
-#include "kincal/builtin_models.hpp"
+#include "kincal/io/builtin_models.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
 #include "kincal/io/urdf.hpp"
-#include "kincal/units.hpp"
-#include "kincal/jacobian.hpp"
-#include "kincal/model_lint.hpp"
+#include "kincal/model/units.hpp"
+#include "kincal/model/jacobian.hpp"
+#include "kincal/model/model_lint.hpp"
 
 namespace kincal::cli {
 

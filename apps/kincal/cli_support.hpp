@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "kincal/identifiability.hpp"
+#include "kincal/identify/identifiability.hpp"
 #include "kincal/io/measurement_csv.hpp"
 #include "kincal/io/urdf.hpp"
-#include "kincal/kinematic_model.hpp"
+#include "kincal/model/kinematic_model.hpp"
 
 namespace kincal::cli {
 

@@ -9,8 +9,8 @@
 #include "commands.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/json_report.hpp"
-#include "kincal/observability.hpp"
-#include "kincal/simulation.hpp"
+#include "kincal/identify/observability.hpp"
+#include "kincal/campaign/simulation.hpp"
 
 namespace kincal::cli {
 namespace {

@@ -7,10 +7,10 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "kincal/calibration_pipeline.hpp"
-#include "kincal/cross_validation.hpp"
-#include "kincal/error_statistics.hpp"
-#include "kincal/frame_registration.hpp"
+#include "kincal/identify/calibration_pipeline.hpp"
+#include "kincal/identify/cross_validation.hpp"
+#include "kincal/measure/error_statistics.hpp"
+#include "kincal/identify/frame_registration.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
 #include "kincal/io/calibration_report.hpp"
@@ -18,14 +18,14 @@
 #include "kincal/io/model_yaml.hpp"
 #include "kincal/io/parameter_table.hpp"
 #include "kincal/io/urdf.hpp"
-#include "kincal/levenberg_marquardt.hpp"
-#include "kincal/measurement_residuals.hpp"
-#include "kincal/robust_loss.hpp"
-#include "kincal/suspicious_measurements.hpp"
-#include "kincal/uncertainty.hpp"
-#include "kincal/units.hpp"
+#include "kincal/identify/levenberg_marquardt.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
+#include "kincal/measure/robust_loss.hpp"
+#include "kincal/measure/suspicious_measurements.hpp"
+#include "kincal/identify/uncertainty.hpp"
+#include "kincal/model/units.hpp"
 #ifdef KINCAL_HAVE_CERES
-#include "kincal/ceres_calibration.hpp"
+#include "kincal/identify/ceres_calibration.hpp"
 #endif
 
 namespace kincal::cli {
@@ -232,11 +232,14 @@ int runCalibrate(CalibrateOptions o) {
   }
   const int equations = residualRows(data);
   CalibrationRun run;
-  run.analysis = analyzeIdentifiability(model, weightedJacobian(model, data, start), candidates,
-                                        analysis_options);
-  fmt::print("{}", describeIdentifiability(run.analysis, o.threshold));
-
   CalibrationResult& result = run.result;
+  // The analysis at the starting geometry, for the paths that do not run runCalibration (which
+  // makes the same analysis itself).
+  const auto analyzeAtStart = [&] {
+    run.analysis = analyzeIdentifiability(model, weightedJacobian(model, data, start),
+                                          candidates, analysis_options);
+    fmt::print("{}", describeIdentifiability(run.analysis, o.threshold));
+  };
   // Repeated poses add no information about the geometry: count the equations of the distinct
   // ones (the same joint values and target).
   int distinct = 0, distinct_equations = 0;
@@ -254,6 +257,7 @@ int runCalibrate(CalibrateOptions o) {
   if (distinct_equations < static_cast<int>(candidates.size())) {
     // Fewer equations than candidates: the analysis would keep only as many parameters as
     // there are equations and the fit would pass through every point, saying nothing. Refuse.
+    analyzeAtStart();
     result.status = SolverStatus::kInvalidProblem;
     const std::string what =
         distinct == data.size()
@@ -273,11 +277,13 @@ int runCalibrate(CalibrateOptions o) {
       run_options.solver = o.solver_options;
       run_options.reanalyze_at_estimate = !o.no_reanalyze;
       run = runCalibration(model, data, candidates, run_options);
+      fmt::print("{}", describeIdentifiability(run.nominal_analysis, o.threshold));
       if (run.stages == 2) {
         fmt::print("re-analysis at the estimate changed the identifiable set; solved again:\n{}",
                    describeIdentifiability(run.analysis, o.threshold));
       }
     } else {
+      analyzeAtStart();
       result = solve(o, model, data, run.analysis.identifiable);
     }
     if (equations < 2 * static_cast<int>(run.analysis.identifiable.size())) {

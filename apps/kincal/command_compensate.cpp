@@ -8,7 +8,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "kincal/compensation.hpp"
+#include "kincal/deploy/compensation.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/program_csv.hpp"
 

@@ -5,10 +5,10 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "kincal/error_statistics.hpp"
-#include "kincal/forward_kinematics.hpp"
+#include "kincal/measure/error_statistics.hpp"
+#include "kincal/model/forward_kinematics.hpp"
 #include "kincal/io/json_report.hpp"
-#include "kincal/measurement_residuals.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
 
 namespace kincal::cli {
 namespace {

@@ -5,8 +5,8 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
-#include "kincal/builtin_models.hpp"
-#include "kincal/model_lint.hpp"
+#include "kincal/io/builtin_models.hpp"
+#include "kincal/model/model_lint.hpp"
 
 namespace kincal::cli {
 namespace {

@@ -8,11 +8,13 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "kincal/io/study_figures.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
-#include "kincal/planning_comparison.hpp"
-#include "kincal/pose_planning.hpp"
+#include "kincal/campaign/planning_comparison.hpp"
+#include "kincal/campaign/pose_planning.hpp"
+#include "kincal/io/plan_csv.hpp"
 #include "progress_bar.hpp"
 
 namespace kincal::cli {

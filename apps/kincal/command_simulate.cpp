@@ -10,10 +10,10 @@
 #include "kincal/io/json_report.hpp"
 #include "kincal/io/measurement_csv.hpp"
 #include "kincal/io/model_yaml.hpp"
-#include "kincal/frame_registration.hpp"
-#include "kincal/orientation.hpp"
-#include "kincal/simulation.hpp"
-#include "kincal/units.hpp"
+#include "kincal/identify/frame_registration.hpp"
+#include "kincal/model/orientation.hpp"
+#include "kincal/campaign/simulation.hpp"
+#include "kincal/model/units.hpp"
 
 namespace kincal::cli {
 namespace {

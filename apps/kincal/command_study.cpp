@@ -9,10 +9,11 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "kincal/io/study_figures.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
-#include "kincal/study.hpp"
+#include "kincal/campaign/study.hpp"
 #include "progress_bar.hpp"
 
 namespace kincal::cli {

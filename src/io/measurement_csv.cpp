@@ -16,10 +16,10 @@
 #include <utility>
 #include <vector>
 
-#include "detail/decimal_text.hpp"
+#include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
-#include "kincal/orientation.hpp"
+#include "kincal/model/orientation.hpp"
 
 namespace kincal {
 namespace {

@@ -13,10 +13,10 @@
 #include <utility>
 #include <vector>
 
-#include "detail/decimal_text.hpp"
+#include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
-#include "kincal/units.hpp"
+#include "kincal/model/units.hpp"
 
 namespace kincal {
 namespace {

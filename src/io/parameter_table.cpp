@@ -6,9 +6,9 @@
 #include <utility>
 #include <vector>
 
-#include "detail/decimal_text.hpp"
+#include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
-#include "kincal/units.hpp"
+#include "kincal/model/units.hpp"
 
 namespace kincal {
 namespace {

@@ -10,9 +10,9 @@
 #include <utility>
 #include <vector>
 
-#include "detail/decimal_text.hpp"
+#include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
-#include "kincal/inverse_kinematics.hpp"
+#include "kincal/deploy/inverse_kinematics.hpp"
 #include "kincal/io/atomic_file.hpp"
 
 namespace kincal {

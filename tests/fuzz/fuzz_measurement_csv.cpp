@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "fuzz_options.hpp"
-#include "kincal/builtin_models.hpp"
+#include "kincal/io/builtin_models.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/measurement_csv.hpp"
 

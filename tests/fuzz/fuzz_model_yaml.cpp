@@ -8,7 +8,7 @@
 
 #include "kincal/input_error.hpp"
 #include "kincal/io/model_yaml.hpp"
-#include "kincal/model_lint.hpp"
+#include "kincal/model/model_lint.hpp"
 
 namespace {
 

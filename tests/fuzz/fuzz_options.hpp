@@ -5,7 +5,7 @@
 #include <cstddef>
 
 #include "kincal/io/measurement_csv.hpp"
-#include "kincal/units.hpp"
+#include "kincal/model/units.hpp"
 
 namespace kincal::fuzz {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "fuzz_options.hpp"
-#include "kincal/builtin_models.hpp"
+#include "kincal/io/builtin_models.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/program_csv.hpp"
 

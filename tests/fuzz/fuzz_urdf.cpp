@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <string>
 
-#include "kincal/forward_kinematics.hpp"
+#include "kincal/model/forward_kinematics.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/urdf.hpp"
-#include "kincal/model_lint.hpp"
+#include "kincal/model/model_lint.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

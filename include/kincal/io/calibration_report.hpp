@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "kincal/calibration_pipeline.hpp"
-#include "kincal/cross_validation.hpp"
-#include "kincal/frame_registration.hpp"
-#include "kincal/measurement_residuals.hpp"
-#include "kincal/suspicious_measurements.hpp"
-#include "kincal/uncertainty.hpp"
+#include "kincal/identify/calibration_pipeline.hpp"
+#include "kincal/identify/cross_validation.hpp"
+#include "kincal/identify/frame_registration.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
+#include "kincal/measure/suspicious_measurements.hpp"
+#include "kincal/identify/uncertainty.hpp"
 
 namespace kincal {
 

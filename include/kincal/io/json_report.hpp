@@ -1,4 +1,5 @@
-// kincal: machine-readable results (JSON), for scripts and other tools.
+// kincal: machine-readable results (JSON), for scripts and other tools. Each result type
+// has its toJson beside it, in its own stage; this header gathers the ones reports use.
 //
 //   nlohmann::json report;
 //   report["identifiability"] = toJson(analysis, model);
@@ -10,29 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "kincal/error_statistics.hpp"
-#include "kincal/identifiability.hpp"
-#include "kincal/kinematic_model.hpp"
-#include "kincal/levenberg_marquardt.hpp"
-#include "kincal/measurement_residuals.hpp"
+#include "kincal/measure/error_statistics.hpp"
+#include "kincal/identify/identifiability.hpp"
+#include "kincal/model/kinematic_model.hpp"
+#include "kincal/identify/levenberg_marquardt.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
 
 namespace kincal {
 
-/// {"count", "mean_mm", "std_mm", "max_mm", "rms_mm", "p95_mm"}.
-nlohmann::json toJson(const ErrorStatistics& stats);
-
-/// Orientation error statistics: count, mean_deg, std_deg, max_deg, rms_deg, p95_deg.
-nlohmann::json toJson(const AngularErrorStatistics& stats);
-
 /// The model's parameters: [{"index", "name", "unit", "nominal", "free_by_default"}].
 nlohmann::json parametersToJson(const KinematicModel& model);
-
-/// Names, candidates, identifiable and removed sets (by name), every elimination step with its
-/// condition numbers and look-alikes, singular values, rank, message.
-nlohmann::json toJson(const IdentifiabilityResult& result);
-
-/// Status, message, iterations, identified values with units, the per-iteration statistics,
-/// initial and final error statistics.
-nlohmann::json toJson(const CalibrationResult& result, const KinematicModel& model);
 
 }  // namespace kincal

@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "kincal/kinematic_model.hpp"
-#include "kincal/measurement.hpp"
-#include "kincal/units.hpp"
+#include "kincal/model/kinematic_model.hpp"
+#include "kincal/measure/measurement.hpp"
+#include "kincal/model/units.hpp"
 
 namespace kincal {
 

@@ -27,7 +27,7 @@
 
 #include <string>
 
-#include "kincal/kinematic_model.hpp"
+#include "kincal/model/kinematic_model.hpp"
 
 namespace kincal {
 

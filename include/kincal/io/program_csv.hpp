@@ -29,10 +29,10 @@
 #include <string>
 #include <vector>
 
-#include "kincal/compensation.hpp"
+#include "kincal/deploy/compensation.hpp"
 #include "kincal/io/measurement_csv.hpp"
-#include "kincal/kinematic_model.hpp"
-#include "kincal/units.hpp"
+#include "kincal/model/kinematic_model.hpp"
+#include "kincal/model/units.hpp"
 
 namespace kincal {
 

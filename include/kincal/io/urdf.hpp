@@ -24,7 +24,7 @@
 #include <Eigen/Core>
 #include <string>
 
-#include "kincal/kinematic_model.hpp"
+#include "kincal/model/kinematic_model.hpp"
 
 namespace kincal {
 

@@ -1,0 +1,67 @@
+// kincal: the whole library in one include, stage by stage.
+//
+//   #include <kincal/kincal.hpp>
+//
+//   kincal::KinematicModel model = kincal::loadModel("irb140");
+//   kincal::MeasurementSet data = kincal::readMeasurementCsv("meas.csv", model);
+//   kincal::CalibrationRun run =
+//       kincal::runCalibration(model, data, kincal::defaultFreeParameters(model), {});
+//
+// The stages build on one another (docs/architecture.md): model < measure < identify <
+// campaign < deploy < io. Each header can also be included alone.
+#pragma once
+
+#include "kincal/input_error.hpp"
+#include "kincal/random.hpp"
+
+// model
+#include "kincal/model/elementary_transform.hpp"
+#include "kincal/model/forward_kinematics.hpp"
+#include "kincal/model/jacobian.hpp"
+#include "kincal/model/kinematic_model.hpp"
+#include "kincal/model/model_lint.hpp"
+#include "kincal/model/orientation.hpp"
+#include "kincal/model/units.hpp"
+
+// measure
+#include "kincal/measure/error_statistics.hpp"
+#include "kincal/measure/measurement.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
+#include "kincal/measure/robust_loss.hpp"
+#include "kincal/measure/suspicious_measurements.hpp"
+
+// identify
+#include "kincal/identify/calibration_pipeline.hpp"
+#include "kincal/identify/ceres_calibration.hpp"
+#include "kincal/identify/column_scaling.hpp"
+#include "kincal/identify/cross_validation.hpp"
+#include "kincal/identify/frame_registration.hpp"
+#include "kincal/identify/identifiability.hpp"
+#include "kincal/identify/levenberg_marquardt.hpp"
+#include "kincal/identify/observability.hpp"
+#include "kincal/identify/uncertainty.hpp"
+
+// campaign
+#include "kincal/campaign/monte_carlo.hpp"
+#include "kincal/campaign/planning_comparison.hpp"
+#include "kincal/campaign/pose_planning.hpp"
+#include "kincal/campaign/simulation.hpp"
+#include "kincal/campaign/study.hpp"
+
+// deploy
+#include "kincal/deploy/compensation.hpp"
+#include "kincal/deploy/inverse_kinematics.hpp"
+
+// io
+#include "kincal/io/atomic_file.hpp"
+#include "kincal/io/builtin_models.hpp"
+#include "kincal/io/calibration_report.hpp"
+#include "kincal/io/gnuplot_figure.hpp"
+#include "kincal/io/json_report.hpp"
+#include "kincal/io/measurement_csv.hpp"
+#include "kincal/io/model_yaml.hpp"
+#include "kincal/io/parameter_table.hpp"
+#include "kincal/io/plan_csv.hpp"
+#include "kincal/io/program_csv.hpp"
+#include "kincal/io/study_figures.hpp"
+#include "kincal/io/urdf.hpp"

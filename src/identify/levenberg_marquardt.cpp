@@ -1,0 +1,466 @@
+#include "kincal/identify/levenberg_marquardt.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <utility>
+
+#include "model/detail/chain_kernel.hpp"
+#include "identify/detail/problem_checks.hpp"
+#include "identify/detail/residual_statistics.hpp"
+#include "kincal/input_error.hpp"
+#include "kincal/measure/robust_loss.hpp"
+
+namespace kincal {
+namespace {
+
+// The normal equations J^T W J, J^T W b of the free parameters, built measurement by
+// measurement in blocks, and the residuals alone. W holds the inverse variances of the
+// components and the robust weights rho'(s). Everything is sized once, at construction:
+// evaluating allocates nothing.
+class NormalEquations {
+ public:
+  NormalEquations(const KinematicModel& model, const MeasurementSet& data,
+                  const std::vector<int>& parameters, const RobustLossSpec& loss)
+      : data_(data),
+        loss_(loss),
+        kernel_(model, parameters),
+        terms_(kernel_, configurations(data)),
+        constants_(kernel_),
+        plain_(isPlainPositionSet(data) && loss.loss == RobustLoss::kNone &&
+               !kernel_.hasTargets()),
+        max_rows_(hasOrientation(data) ? 6 : 3),
+        p_(static_cast<Eigen::Index>(parameters.size())),
+        block_poses_(std::min(kBlockPoses, std::max(data.size(), 1))),
+        J_block_(max_rows_ * block_poses_, p_),
+        b_block_(max_rows_ * block_poses_),
+        scratch_(static_cast<size_t>(6 * std::max(kernel_.freeRotations(), 1))) {}
+
+  /// Sets the parameter errors (size parameterCount) at which to evaluate.
+  void setError(const Eigen::VectorXd& error) { constants_.set(kernel_, error); }
+
+  /// J^T W J (lower triangle) and J^T W b of the unscaled free-parameter Jacobian at the
+  /// current errors, the norm of each measurement's position error (mm) in `norms` and its
+  /// squared weighted residual in `weighted`. Returns the cost sum rho(s) (sigma^2; mm^2 for
+  /// the paper's problem).
+  double normalEquations(Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtb, double* norms,
+                         double* weighted) {
+    JtJ.setZero();
+    Jtb.setZero();
+    double cost = 0.0;
+    for (int first = 0; first < data_.size(); first += block_poses_) {
+      const int count = std::min(block_poses_, data_.size() - first);
+      Eigen::Index rows = 0;
+      for (int k = 0; k < count; ++k) {
+        const int i = first + k;
+        const Measurement& m = data_.measurements[static_cast<size_t>(i)];
+        double* J = J_block_.data() + rows;
+        const Eigen::Index stride = J_block_.outerStride();
+        if (plain_) {
+          const Eigen::Vector3d p = detail::chainPositionAndJacobian(
+              kernel_, constants_, terms_.of(i), J, 1, stride, scratch_.data());
+          const Eigen::Vector3d b = m.p_world_tcp_mm - p;
+          b_block_.segment<3>(rows) = b;
+          const double squared = b.squaredNorm();
+          norms[i] = std::sqrt(squared);
+          weighted[i] = squared;
+          cost += squared;
+          rows += 3;
+          continue;
+        }
+        const int r = m.rows();
+        detail::Frame frame;
+        if (m.has_orientation) {
+          frame = detail::chainFrameAndJacobian<true>(kernel_, constants_, terms_.of(i),
+                                                      m.target, J, 1, stride, scratch_.data());
+          const Eigen::Vector3d w = orientationError(m.R_world_tcp, frame.R);
+          b_block_.segment<3>(rows + 3) = w;
+          // The residual is log(R_M R^T): its exact derivative, column by column.
+          const Eigen::Matrix3d D = orientationErrorJacobian(w);
+          for (Eigen::Index c = 0; c < p_; ++c) {
+            const Eigen::Vector3d column = J_block_.block<3, 1>(rows + 3, c);
+            J_block_.block<3, 1>(rows + 3, c) = D * column;
+          }
+        } else {
+          frame = detail::chainFrameAndJacobian<false>(kernel_, constants_, terms_.of(i),
+                                                       m.target, J, 1, stride, scratch_.data());
+        }
+        const Eigen::Vector3d b = m.p_world_tcp_mm - frame.o;
+        b_block_.segment<3>(rows) = b;
+        norms[i] = b.norm();
+        // Whitening: each row divided by its standard deviation.
+        double squared = 0.0;
+        for (int c = 0; c < r; ++c) {
+          const double inverse_sigma = 1.0 / m.sigma(c);
+          b_block_[rows + c] *= inverse_sigma;
+          J_block_.row(rows + c) *= inverse_sigma;
+          squared += b_block_[rows + c] * b_block_[rows + c];
+        }
+        weighted[i] = squared;
+        cost += robustCost(loss_, squared);
+        const double weight = robustWeight(loss_, squared);
+        if (weight != 1.0) {
+          const double root = std::sqrt(weight);
+          b_block_.segment(rows, r) *= root;
+          J_block_.middleRows(rows, r) *= root;
+        }
+        rows += r;
+      }
+      // A rank-`rows` update: the blocked product keeps the few hundred flops per pose in
+      // registers instead of reloading J^T J for every pose.
+      JtJ.selfadjointView<Eigen::Lower>().rankUpdate(J_block_.topRows(rows).transpose());
+      Jtb.noalias() += J_block_.topRows(rows).transpose() * b_block_.head(rows);
+    }
+    return cost;
+  }
+
+ private:
+  static constexpr int kBlockPoses = 32;
+  const MeasurementSet& data_;
+  RobustLossSpec loss_;
+  detail::ChainKernel kernel_;
+  detail::PoseTerms terms_;
+  detail::ChainConstants constants_;
+  bool plain_;
+  int max_rows_;
+  Eigen::Index p_;
+  int block_poses_;
+  Eigen::MatrixXd J_block_;
+  Eigen::VectorXd b_block_;
+  std::vector<double> scratch_;
+};
+
+// Condition number of the column-scaled Jacobian, from the pivots of the Cholesky
+// factorisation of its normal matrix, and, when it exceeds `max_condition`, the parameters of
+// the direction the data do not determine. Runs once, before the iterations.
+std::string describeRankDeficiency(const Eigen::MatrixXd& JtJ_lower,
+                                   const std::vector<int>& parameters,
+                                   const std::vector<std::string>& names, double max_condition,
+                                   double* condition) {
+  const Eigen::Index p = JtJ_lower.rows();
+  Eigen::MatrixXd normal = JtJ_lower.selfadjointView<Eigen::Lower>();
+  Eigen::VectorXd inverse_norm(p);
+  for (Eigen::Index j = 0; j < p; ++j) {
+    inverse_norm[j] = normal(j, j) > 0.0 ? 1.0 / std::sqrt(normal(j, j)) : 0.0;
+  }
+  std::string zero;
+  for (Eigen::Index j = 0; j < p; ++j) {
+    if (inverse_norm[j] == 0.0) zero += (zero.empty() ? "" : ", ") + names[parameters[j]];
+  }
+  if (!zero.empty()) {
+    *condition = std::numeric_limits<double>::infinity();
+    return "the data do not depend on " + zero +
+           " at all (a zero Jacobian column); fix it, or let the identifiability analysis "
+           "choose the parameters";
+  }
+  normal = inverse_norm.asDiagonal() * normal * inverse_norm.asDiagonal();
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(normal);
+  const Eigen::VectorXd pivots = ldlt.vectorD();
+  const double largest = pivots.cwiseAbs().maxCoeff();
+  const double smallest = pivots.minCoeff();
+  *condition = smallest > 0.0 ? std::sqrt(largest / smallest)
+                              : std::numeric_limits<double>::infinity();
+  if (*condition <= max_condition) return "";
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(normal);
+  const Eigen::VectorXd direction = eigen.eigenvectors().col(0);
+  const double biggest = direction.cwiseAbs().maxCoeff();
+  std::vector<std::pair<double, int>> involved;
+  for (Eigen::Index j = 0; j < p; ++j) {
+    if (std::abs(direction[j]) >= 0.2 * biggest) {
+      involved.emplace_back(-std::abs(direction[j]), static_cast<int>(j));
+    }
+  }
+  std::sort(involved.begin(), involved.end());
+  std::string list;
+  for (const auto& [weight, j] : involved) {
+    list += (list.empty() ? "" : ", ") + names[parameters[static_cast<size_t>(j)]];
+  }
+  std::ostringstream message;
+  message.precision(3);
+  message << "the problem is " << (std::isfinite(*condition) ? "ill-conditioned" : "rank-deficient")
+          << " (condition number of the scaled Jacobian " << *condition << ", above "
+          << max_condition << "): the data do not separate " << list
+          << "; fix some of them, add poses that move them apart, or let the identifiability "
+             "analysis choose the parameters";
+  return message.str();
+}
+
+// A cost below this per residual row (an RMS of 1e-9 sigma: a nanometre for sigma = 1 mm) is
+// rounding: the model fits the data exactly.
+constexpr double kRoundingCostPerRow = 1e-18;
+
+// Why the loop stopped; the message is written after the loop, where allocating is fine.
+enum class Stop {
+  kIterationLimit,
+  kGradient,
+  kPredicted,
+  kDecrease,
+  kStep,
+  kNoProgress,
+  kRounding
+};
+
+}  // namespace
+
+void SolverOptions::validate() const {
+  if (!(mu0 > 0.0)) throw InputError("solver: mu0 must be positive");
+  if (!(lambda > 1.0)) {
+    throw InputError("solver: lambda must be above 1 (the paper uses 2.5 < lambda < 10)");
+  }
+  if (max_iterations < 1) throw InputError("solver: max_iterations must be at least 1");
+  if (!(cost_tolerance >= 0.0 && step_tolerance >= 0.0 && gradient_tolerance >= 0.0)) {
+    throw InputError("solver: tolerances must not be negative");
+  }
+  if (!(max_mu > mu0)) throw InputError("solver: max_mu must exceed mu0");
+  if (!(max_condition > 1.0)) throw InputError("solver: max_condition must exceed 1");
+}
+
+std::string statusName(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::kConverged:
+      return "converged";
+    case SolverStatus::kIterationLimit:
+      return "iteration limit";
+    case SolverStatus::kNoProgress:
+      return "no progress";
+    case SolverStatus::kInvalidProblem:
+      return "invalid problem";
+    case SolverStatus::kIllConditioned:
+      return "ill-conditioned";
+  }
+  return "?";
+}
+
+bool CalibrationResult::usable() const {
+  return (status == SolverStatus::kConverged || status == SolverStatus::kIterationLimit) &&
+         error.allFinite();
+}
+
+std::string CalibrationResult::briefReport() const {
+  std::ostringstream out;
+  out.precision(4);
+  out << "solver: " << statusName(status) << " after " << iterations << " iterations: " << message
+      << "\n";
+  out << "position error (mm) mean " << initial.mean_mm << " -> " << final.mean_mm << ", max "
+      << initial.max_mm << " -> " << final.max_mm << ", rms " << initial.rms_mm << " -> "
+      << final.rms_mm << "\n";
+  return out.str();
+}
+
+CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& data,
+                            const std::vector<int>& parameters, const SolverOptions& options,
+                            const Eigen::VectorXd& initial_error) {
+  options.validate();
+  const int n = parameterCount(model);
+  CalibrationResult result;
+  result.parameters = parameters;
+  result.error = initial_error.size() == 0 ? Eigen::VectorXd::Zero(n) : initial_error;
+  if (result.error.size() != n) {
+    throw InputError("calibrate: the initial error vector has " +
+                     std::to_string(result.error.size()) + " entries, the model " +
+                     std::to_string(n) + " parameters");
+  }
+  const std::string invalid = detail::describeInvalid(model, data, parameters, result.error);
+  if (!invalid.empty()) {
+    result.status = SolverStatus::kInvalidProblem;
+    result.message = invalid;
+    return result;
+  }
+
+  // Every buffer of the iterations is allocated here: the loop below allocates nothing.
+  const int poses = data.size();
+  const Eigen::Index p = static_cast<Eigen::Index>(parameters.size());
+  NormalEquations equations(model, data, parameters, options.loss);
+  Eigen::MatrixXd JtJ(p, p), trial_JtJ(p, p), normal = Eigen::MatrixXd::Zero(p, p);
+  Eigen::VectorXd Jtb(p), trial_Jtb(p), gradient(p), dx(p), normal_dx(p), x_scaled(p);
+  Eigen::VectorXd trial_error(n);
+  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> solver(p);
+  std::vector<double> norms(static_cast<size_t>(poses)), trial_norms(norms.size()),
+      scratch(norms.size()), weighted(norms.size()), trial_weighted(norms.size());
+  result.history.reserve(static_cast<size_t>(std::min(options.max_iterations, 4096)) + 1);
+
+  equations.setError(result.error);
+  double cost = equations.normalEquations(JtJ, Jtb, norms.data(), weighted.data());
+  if (!std::isfinite(cost) || !JtJ.allFinite() || !Jtb.allFinite()) {
+    result.status = SolverStatus::kInvalidProblem;
+    result.message = "the model gives non-finite positions at the starting point";
+    return result;
+  }
+  const std::string deficiency = describeRankDeficiency(
+      JtJ, parameters, parameterNames(model), options.max_condition, &result.condition);
+  if (!deficiency.empty()) {
+    result.status = SolverStatus::kIllConditioned;
+    result.message = deficiency;
+    result.initial = detail::statisticsOfNorms(norms.data(), poses, scratch.data());
+    result.final = result.initial;
+    return result;
+  }
+  const double initial_cost = cost;
+  // Column scales are fixed at the start so that every iteration solves the same problem. The
+  // column norms are the square roots of the diagonal of J^T J.
+  const Eigen::VectorXd scales =
+      columnScalesFromNorms(JtJ.diagonal().cwiseSqrt(), options.scaling, poses);
+
+  result.initial = detail::statisticsOfNorms(norms.data(), poses, scratch.data());
+  result.history.push_back({0, result.initial, cost, 0.0, true});
+
+  double mu = options.mu0;
+  Stop stop = Stop::kIterationLimit;
+  bool refresh = true;
+  // Data the starting point fits to rounding level leave nothing to do.
+  const bool fits_already = cost <= kRoundingCostPerRow * std::max(1, residualRows(data));
+  if (fits_already) stop = Stop::kRounding;
+  for (int iteration = 1; !fits_already && iteration <= options.max_iterations; ++iteration) {
+    if (refresh) {
+      // J_s = J S: J_s^T J_s = S J^T J S and J_s^T b = S J^T b.
+      for (Eigen::Index j = 0; j < p; ++j) {
+        for (Eigen::Index i = j; i < p; ++i) normal(i, j) = scales[i] * JtJ(i, j) * scales[j];
+      }
+      gradient = scales.cwiseProduct(Jtb);
+      refresh = false;
+    }
+    if (cost == 0.0 || gradient.lpNorm<Eigen::Infinity>() <= options.gradient_tolerance) {
+      stop = Stop::kGradient;
+      break;
+    }
+    solver.compute(normal + mu * Eigen::MatrixXd::Identity(p, p));
+    dx = solver.solve(gradient);
+    const bool step_finite = solver.info() == Eigen::Success && dx.allFinite();
+    // Decrease of |b|^2 the linearised model predicts for this step. When even that is below the
+    // tolerance, the remaining changes are rounding: the fit is at its minimum.
+    normal_dx.noalias() = normal.selfadjointView<Eigen::Lower>() * dx;
+    const double predicted = 2.0 * dx.dot(gradient) - dx.dot(normal_dx);
+    if (step_finite && predicted <= options.cost_tolerance * cost) {
+      stop = Stop::kPredicted;
+      break;
+    }
+    trial_error = result.error;
+    for (Eigen::Index c = 0; c < p; ++c) trial_error[parameters[c]] += scales[c] * dx[c];
+    // The trial point's residuals come with its normal equations, in one pass over the poses:
+    // steps are mostly accepted, and an accepted step then needs no second pass.
+    double trial_cost = std::numeric_limits<double>::infinity();
+    if (step_finite) {
+      equations.setError(trial_error);
+      trial_cost = equations.normalEquations(trial_JtJ, trial_Jtb, trial_norms.data(),
+                                             trial_weighted.data());
+    }
+    result.iterations = iteration;
+    if (!std::isfinite(trial_cost) || !step_finite) {
+      mu *= options.lambda;
+      result.history.push_back({iteration, result.history.back().errors, cost, mu, false});
+    } else if (trial_cost < cost) {
+      const double decrease = (cost - trial_cost) / cost;
+      for (Eigen::Index c = 0; c < p; ++c) x_scaled[c] = result.error[parameters[c]] / scales[c];
+      std::swap(result.error, trial_error);
+      std::swap(JtJ, trial_JtJ);
+      std::swap(Jtb, trial_Jtb);
+      std::swap(norms, trial_norms);
+      std::swap(weighted, trial_weighted);
+      cost = trial_cost;
+      const double used_mu = mu;
+      mu /= options.lambda;
+      refresh = true;
+      result.history.push_back({iteration,
+                                detail::statisticsOfNorms(norms.data(), poses, scratch.data()),
+                                cost, used_mu, true});
+      if (decrease <= options.cost_tolerance) {
+        stop = Stop::kDecrease;
+        break;
+      }
+      if (dx.norm() <= options.step_tolerance * (x_scaled.norm() + options.step_tolerance)) {
+        stop = Stop::kStep;
+        break;
+      }
+    } else {
+      result.history.push_back({iteration, result.history.back().errors, cost, mu, false});
+      mu *= options.lambda;
+      if (mu > options.max_mu) {
+        stop = Stop::kNoProgress;
+        break;
+      }
+    }
+  }
+  result.final = result.history.back().errors;
+  result.final_cost = cost;
+  result.weighted_squared_residuals = weighted;
+  // On data the model fits exactly, the residual can reach rounding level, where no step
+  // lowers it further: that is convergence, not a failure.
+  if (stop == Stop::kNoProgress &&
+      (cost <= 1e-24 * initial_cost ||
+       cost <= kRoundingCostPerRow * std::max(1, residualRows(data)))) {
+    stop = Stop::kRounding;
+  }
+  switch (stop) {
+    case Stop::kIterationLimit:
+      result.status = SolverStatus::kIterationLimit;
+      result.message = "reached the iteration limit of " + std::to_string(options.max_iterations);
+      break;
+    case Stop::kGradient:
+      result.status = SolverStatus::kConverged;
+      result.message = "gradient below tolerance: the fit is at a minimum";
+      break;
+    case Stop::kPredicted:
+      result.status = SolverStatus::kConverged;
+      result.message = "predicted decrease of the squared residual below tolerance";
+      break;
+    case Stop::kDecrease:
+      result.status = SolverStatus::kConverged;
+      result.message = "relative decrease of the squared residual below tolerance";
+      break;
+    case Stop::kStep:
+      result.status = SolverStatus::kConverged;
+      result.message = "step below tolerance";
+      break;
+    case Stop::kRounding:
+      result.status = SolverStatus::kConverged;
+      result.message = result.iterations == 0
+                           ? "the starting point fits the data to rounding level"
+                           : "the residual is at rounding level; no step lowers it further";
+      break;
+    case Stop::kNoProgress:
+      result.status = SolverStatus::kNoProgress;
+      result.message =
+          "no step lowers the residual (damping above " + std::to_string(options.max_mu) + ")";
+      break;
+  }
+  if (result.status == SolverStatus::kConverged && result.iterations <= 1) {
+    result.message += " (stopped after " + std::to_string(result.iterations) +
+                      (result.iterations == 1 ? " iteration" : " iterations") +
+                      ": the starting point already fits)";
+  }
+  return result;
+}
+
+nlohmann::json toJson(const CalibrationResult& result, const KinematicModel& model) {
+  nlohmann::json identified = nlohmann::json::array();
+  for (int k : result.parameters) {
+    const ElementaryTransform& t = model.chain.at(static_cast<size_t>(k));
+    identified.push_back({{"name", t.parameter_name},
+                          {"unit", parameterUnit(t.motion)},
+                          {"nominal", t.nominal},
+                          {"error", result.error.size() > k ? result.error[k] : 0.0},
+                          {"calibrated", t.nominal + (result.error.size() > k ? result.error[k] : 0.0)}});
+  }
+  nlohmann::json history = nlohmann::json::array();
+  for (const IterationRecord& h : result.history) {
+    history.push_back({{"iteration", h.iteration},
+                       {"accepted", h.accepted},
+                       {"mu", h.mu},
+                       {"cost_mm2", h.cost},
+                       {"errors", toJson(h.errors)}});
+  }
+  return {{"status", statusName(result.status)},
+          {"usable", result.usable()},
+          {"message", result.message},
+          {"iterations", result.iterations},
+          {"identified_parameters", identified},
+          {"history", history},
+          {"initial_errors", toJson(result.initial)},
+          {"final_errors", toJson(result.final)},
+          {"errors_are", "norms of measured minus modelled TCP positions on the fitted poses"}};
+}
+
+}  // namespace kincal

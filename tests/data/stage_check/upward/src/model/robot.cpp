@@ -1,0 +1,1 @@
+#include "kincal/model/robot.hpp"
