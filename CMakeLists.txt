@@ -74,6 +74,7 @@ add_library(kincal
   src/measure/robust_loss.cpp
   src/measure/measurement_residuals.cpp
   src/measure/suspicious_measurements.cpp
+  src/measure/fit_quality.cpp
   src/identify/calibration_pipeline.cpp
   src/identify/ceres_calibration.cpp
   src/campaign/monte_carlo.cpp
@@ -86,6 +87,7 @@ add_library(kincal
   src/model/model_lint.cpp
   src/io/builtin_models.cpp
   src/identify/uncertainty.cpp
+  src/identify/variance_components.cpp
   src/identify/cross_validation.cpp
   src/identify/frame_registration.cpp
   src/campaign/study.cpp

@@ -32,6 +32,8 @@ kincal_add_test(deploy compensation_test)
 kincal_add_test(identify uncertainty_test)
 kincal_add_test(identify cross_validation_test)
 kincal_add_test(identify frame_registration_test)
+kincal_add_test(identify orientation_frame_test)
+kincal_add_test(identify variance_components_test)
 kincal_add_test(identify ceres_calibration_test)
 kincal_add_test(campaign monte_carlo_test)
 # The counting operator new of the benchmarks, shared.

@@ -23,6 +23,8 @@
 #include "kincal/measure/robust_loss.hpp"
 #include "kincal/measure/suspicious_measurements.hpp"
 #include "kincal/identify/uncertainty.hpp"
+#include "kincal/identify/variance_components.hpp"
+#include "kincal/measure/fit_quality.hpp"
 #include "kincal/model/units.hpp"
 #ifdef KINCAL_HAVE_CERES
 #include "kincal/identify/ceres_calibration.hpp"
@@ -56,6 +58,12 @@ struct CalibrateOptions {
   std::string export_urdf, export_table;
   UrdfImportOptions urdf;
   std::string command_line;
+  /// Set-up checks: the orientation frame, the weights, the fit quality.
+  struct SetUp {
+    std::string orientation_frame = "auto";  ///< auto, none or estimate
+    std::string weights = "auto";            ///< auto (estimate unstated sigmas) or stated
+    bool accept_poor_fit = false;
+  } setup;
 };
 
 CalibrationResult solve(const CalibrateOptions& o, const KinematicModel& model,
@@ -144,92 +152,12 @@ nlohmann::json accuracyJson(const MeasurementErrors& before, const MeasurementEr
   return out;
 }
 
-int runCalibrate(CalibrateOptions o) {
-  KinematicModel model = loadModelForCli(o.model, o.urdf);
-  const CsvOptions csv = toCsvOptions(o.csv);
-  // Targets named in the file but not in the model are added: their offsets are unknown.
-  for (const std::string& name : readTargetNames(o.data, csv)) {
-    if (findTarget(model, name) < 0) model = withTarget(model, name);
-  }
-  const MeasurementSet data = readMeasurementsForCli(o.data, model, csv);
-  MeasurementSet validation;
-  if (!o.validation.empty()) validation = readMeasurementsForCli(o.validation, model, csv);
-  const std::string report_dir =
-      o.no_report ? ""
-                  : (!o.report.empty()
-                         ? o.report
-                         : (std::filesystem::path(o.output).replace_extension("").string() +
-                            "-report"));
-  requireOutputFolders({o.output, o.json, o.export_urdf, o.export_table});
-  for (const std::string& out : {o.output, o.json, o.export_urdf, o.export_table}) {
-    if (!out.empty()) refuseToOverwriteInputs(out, {o.model, o.data, o.validation});
-  }
-
-  IdentifiabilityOptions analysis_options;
-  analysis_options.condition_threshold = o.threshold;
-  if (!parseColumnScaling(o.scaling, &analysis_options.scaling)) {
-    throw InputError("--scaling '" + o.scaling + "' not understood; expected paper, unit-norm or none");
-  }
-  analysis_options.validate();
-  o.solver_options.scaling = analysis_options.scaling;
-  o.solver_options.loss = parseRobustLoss(o.robust);
-  o.solver_options.validate();
-  const std::optional<CrossValidationOptions> cv_options =
-      crossValidationFrom(o.cross_validate, data.size());
-  if (o.register_frames != "auto" && o.register_frames != "none" &&
-      o.register_frames != "world" && o.register_frames != "world+tool") {
-    throw InputError("--register '" + o.register_frames +
-                     "' not understood; expected auto, none, world or world+tool");
-  }
-
-  fmt::print("model {}: {} parameters; data {}: {} measurements, {} equations{}\n", model.name,
-             parameterCount(model), o.data, data.size(), residualRows(data),
-             hasOrientation(data) ? " (positions and orientations)" : "");
-
-  // The frames in closed form, when the measurements are in a frame of their own.
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
-  std::optional<FrameEstimate> frames;
-  const double nominal_rms = statisticsOf(measurementErrors(model, zero, data).position_mm).rms_mm;
-  const bool do_register = o.register_frames == "world" || o.register_frames == "world+tool" ||
-                           (o.register_frames == "auto" && nominal_rms > kAutoRegisterRms_mm);
-  if (do_register) {
-    FrameRegistrationOptions registration;
-    registration.estimate_tool = o.register_frames != "world";
-    FrameEstimate estimate;
-    model = withRegisteredFrames(model, data, registration, &estimate);
-    frames = estimate;
-    if (!estimate.usable()) {
-      fmt::print(stderr, "kincal: error: the frames could not be found ({}): {}\n",
-                 frameStatusName(estimate.status), estimate.message);
-      return kExitNumerical;
-    }
-    fmt::print("frames found in closed form{}: rms {:.3f} -> {:.3f} mm\n",
-               o.register_frames == "auto" ? " (the nominal model is " +
-                                                 fmt::format("{:.1f}", nominal_rms) +
-                                                 " mm rms off: --register auto)"
-                                           : "",
-               estimate.initial.rms_mm, estimate.final.rms_mm);
-  } else if (hasOrientation(data)) {
-    model = withToolRotation(model, estimateToolRotation(model, data));
-  }
-  const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(model));
-
-  std::vector<int> candidates;
-  if (o.only.empty()) {
-    candidates = chooseCandidates(model, o.free, o.fixed);
-  } else {
-    if (!o.free.empty()) throw InputError("--only and --free cannot be used together");
-    // Exactly the parameters named, and the frames found in closed form, minus --fix.
-    std::vector<std::string> names = o.only;
-    if (frames || hasOrientation(data)) {
-      for (int k : frameParameters(model, defaultFreeParameters(model))) {
-        names.push_back(model.chain[static_cast<size_t>(k)].parameter_name);
-      }
-    }
-    KinematicModel none_free = model;
-    for (ElementaryTransform& t : none_free.chain) t.identify = false;
-    candidates = chooseCandidates(none_free, names, o.fixed);
-  }
+/// Analyses the candidates and solves, with the solver asked for, from `start`. Prints nothing
+/// but warnings; printRun says what was found.
+CalibrationRun solveProblem(const CalibrateOptions& o, const KinematicModel& model,
+                            const MeasurementSet& data, const std::vector<int>& candidates,
+                            const IdentifiabilityOptions& analysis_options,
+                            const Eigen::VectorXd& start) {
   const int equations = residualRows(data);
   CalibrationRun run;
   CalibrationResult& result = run.result;
@@ -238,7 +166,7 @@ int runCalibrate(CalibrateOptions o) {
   const auto analyzeAtStart = [&] {
     run.analysis = analyzeIdentifiability(model, weightedJacobian(model, data, start),
                                           candidates, analysis_options);
-    fmt::print("{}", describeIdentifiability(run.analysis, o.threshold));
+    run.nominal_analysis = run.analysis;
   };
   // Repeated poses add no information about the geometry: count the equations of the distinct
   // ones (the same joint values and target).
@@ -270,28 +198,295 @@ int runCalibrate(CalibrateOptions o) {
         what, candidates.size(), (candidates.size() + 2) / 3);
     result.parameters = run.analysis.identifiable;
     result.error = start;
+    return run;
+  }
+  if (o.solver == "kincal") {
+    CalibrationRunOptions run_options;
+    run_options.analysis = analysis_options;
+    run_options.solver = o.solver_options;
+    run_options.reanalyze_at_estimate = !o.no_reanalyze;
+    run = runCalibration(model, data, candidates, run_options, start);
   } else {
-    if (o.solver == "kincal") {
-      CalibrationRunOptions run_options;
-      run_options.analysis = analysis_options;
-      run_options.solver = o.solver_options;
-      run_options.reanalyze_at_estimate = !o.no_reanalyze;
-      run = runCalibration(model, data, candidates, run_options);
-      fmt::print("{}", describeIdentifiability(run.nominal_analysis, o.threshold));
-      if (run.stages == 2) {
-        fmt::print("re-analysis at the estimate changed the identifiable set; solved again:\n{}",
-                   describeIdentifiability(run.analysis, o.threshold));
-      }
-    } else {
-      analyzeAtStart();
-      result = solve(o, model, data, run.analysis.identifiable);
+    analyzeAtStart();
+    result = solve(o, model, data, run.analysis.identifiable);
+  }
+  if (equations < 2 * static_cast<int>(run.analysis.identifiable.size())) {
+    warn(fmt::format("only {} equations for {} parameters: the fit will follow the noise; "
+                     "the paper recommends 2 to 3 times as many equations as parameters",
+                     equations, run.analysis.identifiable.size()));
+  }
+  return run;
+}
+
+/// The identifiability analyses of a run, as the user reads them.
+void printRun(const CalibrationRun& run, double threshold) {
+  fmt::print("{}", describeIdentifiability(run.nominal_analysis, threshold));
+  if (run.stages == 2) {
+    fmt::print("re-analysis at the estimate changed the identifiable set; solved again:\n{}",
+               describeIdentifiability(run.analysis, threshold));
+  }
+}
+
+// ---- Set-up checks: the instrument's orientation frame, weights from the data, fit quality ----
+
+OrientationFrameMode orientationFrameMode(const std::string& text) {
+  if (text == "auto") return OrientationFrameMode::kAuto;
+  if (text == "none") return OrientationFrameMode::kNone;
+  if (text == "estimate") return OrientationFrameMode::kEstimate;
+  throw InputError("--orientation-frame '" + text +
+                   "' not understood; expected auto, none or estimate");
+}
+
+void validateSetUp(const CalibrateOptions::SetUp& setup) {
+  orientationFrameMode(setup.orientation_frame);
+  if (setup.weights != "auto" && setup.weights != "stated") {
+    throw InputError("--weights '" + setup.weights + "' not understood; expected auto or stated");
+  }
+}
+
+/// `data` with the orientations of `measured` turned into the position frame by
+/// R_instrument_world; the sigmas of `data` are kept.
+MeasurementSet reoriented(const MeasurementSet& data, const MeasurementSet& measured,
+                          const Eigen::Matrix3d& R_instrument_world) {
+  MeasurementSet out = data;
+  const MeasurementSet turned = inPositionFrame(measured, R_instrument_world);
+  for (size_t i = 0; i < out.measurements.size(); ++i) {
+    out.measurements[i].R_world_tcp = turned.measurements[i].R_world_tcp;
+  }
+  return out;
+}
+
+void printOrientationFrame(const FrameEstimate& frames) {
+  const Eigen::AngleAxisd turn(frames.R_instrument_world);
+  fmt::print("orientations in a frame of their own, turned {:.3f} deg about ({:.3f}, {:.3f}, "
+             "{:.3f}) against the position frame: rms {:.3f} -> {:.3f} deg\n",
+             turn.angle() * kRadToDeg, turn.axis().x(), turn.axis().y(), turn.axis().z(),
+             frames.orientation_rms_deg_tool_only, frames.orientation_rms_deg);
+}
+
+/// What was tried, for the message of a poor fit.
+std::string triedSummary(const std::optional<FrameEstimate>& frames, const CalibrationResult& fit) {
+  std::string tried;
+  if (frames) {
+    tried += fmt::format("closed-form registration of the world frame and the targets (position "
+                         "rms {:.4g} -> {:.4g} mm)",
+                         frames->initial.rms_mm, frames->final.rms_mm);
+    if (frames->orientation_rms_deg_tool_only > 0.0) {
+      tried += fmt::format(", of the tool rotation{} (orientation rms {:.4g} deg)",
+                           frames->orientation_frame_estimated
+                               ? " and of the instrument's orientation frame"
+                               : "",
+                           frames->orientation_rms_deg);
     }
-    if (equations < 2 * static_cast<int>(run.analysis.identifiable.size())) {
-      warn(fmt::format("only {} equations for {} parameters: the fit will follow the noise; "
-                       "the paper recommends 2 to 3 times as many equations as parameters",
-                       equations, run.analysis.identifiable.size()));
+    tried += "; ";
+  }
+  tried += fmt::format("Levenberg-Marquardt over {} parameters ({} after {} iterations)",
+                       fit.parameters.size(), statusName(fit.status), fit.iterations);
+  return tried;
+}
+
+/// Refuses (or, with --accept-poor-fit, warns about) a fit that does not explain the data.
+/// Returns true when the run must stop.
+bool refusePoorFit(const CalibrateOptions& o, const FitQuality& quality,
+                   const std::optional<FrameEstimate>& frames, const CalibrationResult& fit) {
+  if (!quality.poor) return false;
+  const std::string what = fmt::format(
+      "the fit does not explain the measurements: {}. Tried: {}. A set-up mistake is likely (a "
+      "frame, a unit, an orientation convention, a joint's sign or zero); `kincal diagnose` "
+      "tests the usual ones",
+      quality.message, triedSummary(frames, fit));
+  if (o.setup.accept_poor_fit) {
+    warn(what + "; the model is written as asked (--accept-poor-fit)");
+    return false;
+  }
+  fmt::print(stderr, "kincal: error: {}; no model written (--accept-poor-fit writes it anyway)\n",
+             what);
+  return true;
+}
+
+/// Refines the instrument's orientation frame by alternating it with the solver: given the fit,
+/// the best rotation in closed form; given the rotation, the fit. Returns the final data.
+template <typename Solve>
+MeasurementSet refineOrientationFrame(FrameEstimate* frames, const KinematicModel& model,
+                                      const MeasurementSet& measured, MeasurementSet data,
+                                      CalibrationRun* run, const Solve& solve) {
+  for (int round = 0; round < 8 && run->result.usable(); ++round) {
+    const Eigen::Matrix3d R = refineInstrumentRotation(model, run->result.error, measured);
+    const double change =
+        Eigen::AngleAxisd(R * frames->R_instrument_world.transpose()).angle();
+    frames->R_instrument_world = R;
+    data = reoriented(data, measured, R);
+    if (change < 1e-9) break;
+    *run = solve(data, run->result.error);
+  }
+  return data;
+}
+
+void printWeights(const VarianceComponentResult& weights) {
+  fmt::print("weights from the residuals (variance components, {}):\n", weights.message);
+  for (const VarianceComponent& c : weights.components) {
+    const double scale = c.orientation ? kRadToDeg : 1.0;
+    const char* unit = c.orientation ? "deg" : "mm";
+    if (c.estimated) {
+      fmt::print("  sigma {:<24} {:.4g} +- {:.2g} {} (was {:.4g}; redundancy {:.1f} of {} rows)\n",
+                 c.name(), c.sigma * scale, c.standard_error * scale, unit,
+                 c.sigma_given * scale, c.redundancy, c.rows);
+    } else {
+      fmt::print("  sigma {:<24} {:.4g} {} (stated, kept)\n", c.name(), c.sigma * scale, unit);
     }
   }
+}
+
+// ---- end of the set-up checks ----
+
+int runCalibrate(CalibrateOptions o) {
+  KinematicModel model = loadModelForCli(o.model, o.urdf);
+  const CsvOptions csv = toCsvOptions(o.csv);
+  // Targets named in the file but not in the model are added: their offsets are unknown.
+  for (const std::string& name : readTargetNames(o.data, csv)) {
+    if (findTarget(model, name) < 0) model = withTarget(model, name);
+  }
+  const MeasurementSet measured = readMeasurementsForCli(o.data, model, csv);
+  MeasurementSet data = measured;  // orientations turned into the position frame, weights
+  MeasurementSet validation;
+  if (!o.validation.empty()) validation = readMeasurementsForCli(o.validation, model, csv);
+  const std::string report_dir =
+      o.no_report ? ""
+                  : (!o.report.empty()
+                         ? o.report
+                         : (std::filesystem::path(o.output).replace_extension("").string() +
+                            "-report"));
+  requireOutputFolders({o.output, o.json, o.export_urdf, o.export_table});
+  for (const std::string& out : {o.output, o.json, o.export_urdf, o.export_table}) {
+    if (!out.empty()) refuseToOverwriteInputs(out, {o.model, o.data, o.validation});
+  }
+
+  IdentifiabilityOptions analysis_options;
+  analysis_options.condition_threshold = o.threshold;
+  if (!parseColumnScaling(o.scaling, &analysis_options.scaling)) {
+    throw InputError("--scaling '" + o.scaling + "' not understood; expected paper, unit-norm or none");
+  }
+  analysis_options.validate();
+  o.solver_options.scaling = analysis_options.scaling;
+  o.solver_options.loss = parseRobustLoss(o.robust);
+  o.solver_options.validate();
+  validateSetUp(o.setup);
+  const std::optional<CrossValidationOptions> cv_options =
+      crossValidationFrom(o.cross_validate, data.size());
+  if (o.register_frames != "auto" && o.register_frames != "none" &&
+      o.register_frames != "world" && o.register_frames != "world+tool") {
+    throw InputError("--register '" + o.register_frames +
+                     "' not understood; expected auto, none, world or world+tool");
+  }
+
+  fmt::print("model {}: {} parameters; data {}: {} measurements, {} equations{}\n", model.name,
+             parameterCount(model), o.data, data.size(), residualRows(data),
+             hasOrientation(data) ? " (positions and orientations)" : "");
+
+  // The frames in closed form, when the measurements are in a frame of their own.
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
+  std::optional<FrameEstimate> frames;
+  const double nominal_rms = statisticsOf(measurementErrors(model, zero, data).position_mm).rms_mm;
+  const bool do_register = o.register_frames == "world" || o.register_frames == "world+tool" ||
+                           (o.register_frames == "auto" && nominal_rms > kAutoRegisterRms_mm);
+  if (do_register) {
+    FrameRegistrationOptions registration;
+    registration.estimate_tool = o.register_frames != "world";
+    registration.orientation_frame = orientationFrameMode(o.setup.orientation_frame);
+    FrameEstimate estimate;
+    model = withRegisteredFrames(model, data, registration, &estimate);
+    frames = estimate;
+    if (estimate.orientation_frame_estimated) {
+      data = inPositionFrame(measured, estimate.R_instrument_world);
+      printOrientationFrame(estimate);
+    }
+    if (!estimate.usable()) {
+      fmt::print(stderr, "kincal: error: the frames could not be found ({}): {}\n",
+                 frameStatusName(estimate.status), estimate.message);
+      return kExitNumerical;
+    }
+    fmt::print("frames found in closed form{}: rms {:.3f} -> {:.3f} mm\n",
+               o.register_frames == "auto" ? " (the nominal model is " +
+                                                 fmt::format("{:.1f}", nominal_rms) +
+                                                 " mm rms off: --register auto)"
+                                           : "",
+               estimate.initial.rms_mm, estimate.final.rms_mm);
+  } else if (hasOrientation(data)) {
+    FrameRegistrationOptions registration;
+    registration.orientation_frame = orientationFrameMode(o.setup.orientation_frame);
+    FrameEstimate estimate;
+    model = withOrientationFrames(model, data, registration, &estimate);
+    if (estimate.orientation_frame_estimated) {
+      data = inPositionFrame(measured, estimate.R_instrument_world);
+      printOrientationFrame(estimate);
+      estimate.status = FrameStatus::kConverged;
+      estimate.message = "orientation frames only (--register none)";
+      frames = estimate;
+    }
+  }
+  const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(model));
+  const FitQuality registered_quality = assessFitQuality(model, start, data);
+  if (registered_quality.poor) {
+    fmt::print("at the start{}: {}; the solver may still find the rest\n",
+               frames ? " (after the closed-form frames)" : "", registered_quality.message);
+  }
+
+  std::vector<int> candidates;
+  if (o.only.empty()) {
+    candidates = chooseCandidates(model, o.free, o.fixed);
+  } else {
+    if (!o.free.empty()) throw InputError("--only and --free cannot be used together");
+    // Exactly the parameters named, and the frames found in closed form, minus --fix.
+    std::vector<std::string> names = o.only;
+    if (frames || hasOrientation(data)) {
+      for (int k : frameParameters(model, defaultFreeParameters(model))) {
+        names.push_back(model.chain[static_cast<size_t>(k)].parameter_name);
+      }
+    }
+    KinematicModel none_free = model;
+    for (ElementaryTransform& t : none_free.chain) t.identify = false;
+    candidates = chooseCandidates(none_free, names, o.fixed);
+  }
+  const int equations = residualRows(data);
+  // ---- the solve, with the set-up checks around it ----
+  const auto solveFrom = [&](const MeasurementSet& d, const Eigen::VectorXd& from) {
+    return solveProblem(o, model, d, candidates, analysis_options, from);
+  };
+  CalibrationRun run = solveFrom(data, start);
+  if (frames && frames->orientation_frame_estimated) {
+    data = refineOrientationFrame(&*frames, model, measured, data, &run, solveFrom);
+    fmt::print("instrument orientation frame refined with the fit: ");
+    printOrientationFrame(*frames);
+  }
+  const FitQuality quality =
+      assessFitQuality(model, run.result.usable() ? run.result.error : start, data);
+  if (run.result.usable() && refusePoorFit(o, quality, frames, run.result)) {
+    printRun(run, o.threshold);
+    fmt::print("{}", run.result.briefReport());
+    if (!o.json.empty()) {
+      writeJson({{"command", "calibrate"}, {"model", model.name}, {"data", o.data},
+                 {"status", "poor fit"}, {"fit_quality", toJson(quality)},
+                 {"calibration", toJson(run.result, model)},
+                 {"frames", frames ? toJson(*frames, model) : nlohmann::json()}},
+                o.json);
+    }
+    return kExitNumerical;
+  }
+  std::optional<VarianceComponentResult> weights;
+  const MeasurementSet data_given_weights = data;
+  if (run.result.usable() && o.setup.weights == "auto") {
+    VarianceComponentResult w = estimateVarianceComponents(
+        model, data, run.analysis.identifiable, o.solver_options, {}, run.result.error);
+    if (w.anyEstimated() && w.converged) {
+      printWeights(w);
+      data = w.data;
+      run = solveFrom(data, run.result.error);
+      weights = std::move(w);
+    }
+  }
+  printRun(run, o.threshold);
+  CalibrationResult& result = run.result;
+  // ---- end of the solve ----
   fmt::print("{}", result.briefReport());
 
   nlohmann::json report;
@@ -306,6 +501,9 @@ int runCalibrate(CalibrateOptions o) {
   if (frames) report["frames"] = toJson(*frames, model);
   report["identifiability"] = toJson(run.analysis);
   report["calibration"] = toJson(result, model);
+  report["fit_quality"] = toJson(quality);
+  report["start_quality"] = toJson(registered_quality);
+  if (weights) report["weights"] = toJson(*weights);
 
   if (!result.usable()) {
     if (!o.json.empty()) writeJson(report, o.json);
@@ -326,6 +524,8 @@ int runCalibrate(CalibrateOptions o) {
   human.run = run;
   human.robust_loss = robustLossName(o.solver_options.loss);
   human.frames = frames;
+  human.weights = weights;
+  human.fit_quality = quality;
   human.fitted = {"fitted poses", measurementErrors(model, start, data),
                   measurementErrors(model, result.error, data)};
   fmt::print("{}", accuracyLine("fitted poses", human.fitted.before, human.fitted.after));
@@ -405,6 +605,23 @@ int runCalibrate(CalibrateOptions o) {
       line += " failed: " + cv.message;
     }
     fmt::print("{}\n", line);
+    if (weights) {
+      human.cross_validation_given_weights =
+          crossValidate(data_given_weights, *cv_options, calibrated_fit, {}, nominal);
+      const CrossValidationResult& g = *human.cross_validation_given_weights;
+      if (g.usable() && cv.usable()) {
+        std::string change = fmt::format(
+            "held-out poses, weighted by the stated or default sigmas -> by the estimated ones: "
+            "position rms {:.4f} -> {:.4f} mm",
+            g.after.rms_mm, cv.after.rms_mm);
+        if (cv.orientation_after.count > 0) {
+          change += fmt::format(", orientation rms {:.4f} -> {:.4f} deg",
+                                g.orientation_after.rms_deg, cv.orientation_after.rms_deg);
+        }
+        fmt::print("{}\n", change);
+      }
+      report["cross_validation_given_weights"] = toJson(g);
+    }
     report["cross_validation"] = toJson(cv);
     if (human.cross_validation_frames_only) {
       report["cross_validation_frames_only"] = toJson(*human.cross_validation_frames_only);
@@ -499,6 +716,19 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
                   "a smaller model for few or noisy measurements")
       ->delimiter(',');
   addCsvOptions(sub, &o->csv);
+  // Set-up checks.
+  sub->add_option("--orientation-frame", o->setup.orientation_frame,
+                  "Measured orientations in a frame of their own, turned against the position "
+                  "frame: auto (estimated when the tool rotation alone leaves over 1 deg rms), "
+                  "none, estimate")
+      ->capture_default_str();
+  sub->add_option("--weights", o->setup.weights,
+                  "auto: estimate the sigmas the file does not state from the residuals "
+                  "(variance components); stated: use the stated or default sigmas")
+      ->capture_default_str();
+  sub->add_flag("--accept-poor-fit", o->setup.accept_poor_fit,
+                "Write the model even when the fit does not explain the measurements (residuals "
+                "over 20 sigma, or orientations over 3 deg rms)");
   return [o] { return runCalibrate(*o); };
 }
 

@@ -29,6 +29,7 @@
 #include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/measure/robust_loss.hpp"
 #include "kincal/measure/suspicious_measurements.hpp"
+#include "kincal/measure/fit_quality.hpp"
 
 // identify
 #include "kincal/identify/calibration_pipeline.hpp"
@@ -40,6 +41,7 @@
 #include "kincal/identify/levenberg_marquardt.hpp"
 #include "kincal/identify/observability.hpp"
 #include "kincal/identify/uncertainty.hpp"
+#include "kincal/identify/variance_components.hpp"
 
 // campaign
 #include "kincal/campaign/monte_carlo.hpp"

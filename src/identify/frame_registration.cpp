@@ -131,6 +131,129 @@ double planarity(const std::vector<Eigen::Vector3d>& points, const std::vector<d
   return s[0] > 0.0 ? s[1] / s[0] : 0.0;
 }
 
+// The frames shared by all targets: flange poses (R_flange, p_flange) in the base frame, each
+// measurement's point p_measured in the world frame, and its slot (TCP or target), whose point
+// in the flange frame is offsets[slot] (estimated when free[slot]).
+struct SharedFrameProblem {
+  std::vector<Eigen::Matrix3d> R_flange;
+  std::vector<Eigen::Vector3d> p_flange;
+  std::vector<Eigen::Vector3d> p_measured;
+  std::vector<int> slot;
+  std::vector<Eigen::Vector3d> offsets;
+  std::vector<bool> free;
+};
+
+struct SharedFrameFit {
+  FrameStatus status = FrameStatus::kInvalidProblem;
+  std::string message;
+  Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3d> offsets;
+  int iterations = 0;
+};
+
+// Column of slot s's unknowns in the linear step, or -1 when the slot is fixed; *count receives
+// the number of unknowns (3 per free slot and 3 for the base translation).
+std::vector<int> freeColumns(const SharedFrameProblem& p, int* count) {
+  std::vector<int> column(p.offsets.size(), -1);
+  int next = 0;
+  for (size_t s = 0; s < p.offsets.size(); ++s) {
+    if (p.free[s]) {
+      column[s] = next;
+      next += 3;
+    }
+  }
+  *count = next + 3;
+  return column;
+}
+
+// The linear problem of step (b): p_i - R p_f,i - [fixed] R R_f,i t_s = [free] R R_f,i t_s + t_wb.
+void linearStep(const SharedFrameProblem& p, const Eigen::Matrix3d& R, Eigen::MatrixXd* A,
+                Eigen::VectorXd* rhs) {
+  int unknowns = 0;
+  const std::vector<int> column = freeColumns(p, &unknowns);
+  const int m = static_cast<int>(p.p_measured.size());
+  A->setZero(3 * m, unknowns);
+  rhs->resize(3 * m);
+  for (int i = 0; i < m; ++i) {
+    const size_t ui = static_cast<size_t>(i);
+    const size_t s = static_cast<size_t>(p.slot[ui]);
+    rhs->segment<3>(3 * i) = p.p_measured[ui] - R * p.p_flange[ui];
+    if (column[s] >= 0) {
+      A->block<3, 3>(3 * i, column[s]) = R * p.R_flange[ui];
+    } else {
+      rhs->segment<3>(3 * i) -= R * p.R_flange[ui] * p.offsets[s];
+    }
+    A->block<3, 3>(3 * i, unknowns - 3) = Eigen::Matrix3d::Identity();
+  }
+}
+
+// The alternation of the header, for any number of slots sharing one world frame.
+SharedFrameFit fitSharedFrames(const SharedFrameProblem& p, const FrameRegistrationOptions& options) {
+  SharedFrameFit fit;
+  fit.offsets = p.offsets;
+  const bool any_free = std::find(p.free.begin(), p.free.end(), true) != p.free.end();
+  const int m = static_cast<int>(p.p_measured.size());
+  Eigen::MatrixXd A;
+  Eigen::VectorXd rhs;
+  if (any_free) {
+    // The singular values of the linear step do not depend on R: check once, at R = I.
+    linearStep(p, Eigen::Matrix3d::Identity(), &A, &rhs);
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    if (!(sv[sv.size() - 1] > kSeparableTolerance * sv[0])) {
+      fit.status = FrameStatus::kDegenerate;
+      fit.message =
+          "the flange orientations of these poses are (nearly) all the same: the tool offset "
+          "cannot be told from the base translation";
+      return fit;
+    }
+  }
+  std::vector<Eigen::Vector3d> p_model(static_cast<size_t>(m));
+  fit.status = FrameStatus::kIterationLimit;
+  fit.message = "reached the iteration limit of " + std::to_string(options.max_iterations);
+  for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
+    // (a) Given the offsets, the rigid registration of all points at once.
+    for (int i = 0; i < m; ++i) {
+      const size_t ui = static_cast<size_t>(i);
+      p_model[ui] = p.R_flange[ui] * fit.offsets[static_cast<size_t>(p.slot[ui])] + p.p_flange[ui];
+    }
+    Eigen::Isometry3d T;
+    try {
+      T = registerPointSets(p_model, p.p_measured);
+    } catch (const InputError& e) {
+      fit.status = FrameStatus::kDegenerate;
+      fit.message = e.message();
+      return fit;
+    }
+    // (b) Given the rotation, the free offsets and the base translation by linear least squares.
+    double change = 0.0;
+    if (any_free) {
+      linearStep(p, T.linear(), &A, &rhs);
+      const Eigen::VectorXd x = A.colPivHouseholderQr().solve(rhs);
+      int unknowns = 0;
+      const std::vector<int> column = freeColumns(p, &unknowns);
+      for (size_t s = 0; s < fit.offsets.size(); ++s) {
+        if (column[s] < 0) continue;
+        const Eigen::Vector3d t = x.segment<3>(column[s]);
+        change = std::max(change, (t - fit.offsets[s]).norm());
+        fit.offsets[s] = t;
+      }
+      T.translation() = x.tail<3>();
+    }
+    change = std::max(
+        {change, (T.translation() - fit.T_world_base.translation()).norm(),
+         1000.0 * rotationAngle(T.linear() * fit.T_world_base.linear().transpose())});
+    fit.T_world_base = T;
+    fit.iterations = iteration;
+    if (!any_free || change <= options.tolerance_mm) {
+      fit.status = FrameStatus::kConverged;
+      fit.message = any_free ? "the frames stopped changing" : "world frame by one rigid registration";
+      break;
+    }
+  }
+  return fit;
+}
+
 }  // namespace
 
 Eigen::Isometry3d registerPointSets(const std::vector<Eigen::Vector3d>& p_model,
@@ -200,6 +323,9 @@ void FrameRegistrationOptions::validate() const {
   if (!(tolerance_mm > 0.0 && std::isfinite(tolerance_mm))) {
     throw InputError("frame registration: the tolerance must be a positive length (mm)");
   }
+  if (!(orientation_frame_auto_deg > 0.0 && std::isfinite(orientation_frame_auto_deg))) {
+    throw InputError("frame registration: orientation_frame_auto_deg must be a positive angle");
+  }
 }
 
 std::string frameStatusName(FrameStatus status) {
@@ -236,6 +362,12 @@ std::string FrameEstimate::briefReport() const {
   out.precision(4);
   out << "  position error (mm) mean " << initial.mean_mm << " -> " << final.mean_mm << ", max "
       << initial.max_mm << " -> " << final.max_mm << "\n";
+  if (orientation_frame_estimated) {
+    const Eigen::AngleAxisd turn(R_instrument_world);
+    out << "  orientations in a frame of their own, turned " << turn.angle() * kRadToDeg
+        << " deg about (" << turn.axis().transpose() << ") against the position frame: rms "
+        << orientation_rms_deg_tool_only << " -> " << orientation_rms_deg << " deg\n";
+  }
   if (gimbal_margin_rad < 10.0 * kDegToRad) {
     out << "  warning: the base row's middle rotation is " << gimbal_margin_rad * kRadToDeg
         << " deg from +-90 deg (gimbal lock): one base tilt is poorly identifiable\n";
@@ -330,73 +462,20 @@ FrameEstimate estimateWorldAndTool(const KinematicModel& model, const Measuremen
     p_measured[static_cast<size_t>(i)] = meas.p_world_tcp_mm;
   }
 
-  // The linear problem of step (b) has the singular values of [R_f,i  I] whatever R_wb is.
-  Eigen::MatrixXd A(3 * m, 6);
-  for (int i = 0; i < m; ++i) {
-    A.block<3, 3>(3 * i, 0) = R_flange[static_cast<size_t>(i)];
-    A.block<3, 3>(3 * i, 3) = Eigen::Matrix3d::Identity();
-  }
-  if (options.estimate_tool) {
-    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
-    const Eigen::VectorXd& s = svd.singularValues();
-    if (!(s[5] > kSeparableTolerance * s[0])) {
-      estimate.status = FrameStatus::kDegenerate;
-      estimate.message =
-          "the flange orientations of these poses are (nearly) all the same: the tool offset "
-          "cannot be told from the base translation";
-      return estimate;
-    }
-  }
-
-  Eigen::Vector3d tool = estimate.tool_offset_mm;
-  Eigen::Isometry3d T_world_base = Eigen::Isometry3d::Identity();
-  std::vector<Eigen::Vector3d> p_model(static_cast<size_t>(m));
-  Eigen::VectorXd rhs(3 * m);
-  estimate.status = FrameStatus::kIterationLimit;
-  estimate.message = "reached the iteration limit of " + std::to_string(options.max_iterations);
-  for (int iteration = 1; iteration <= options.max_iterations; ++iteration) {
-    // (a) Given the tool offset, the rigid registration.
-    for (int i = 0; i < m; ++i) {
-      p_model[static_cast<size_t>(i)] =
-          R_flange[static_cast<size_t>(i)] * tool + p_flange[static_cast<size_t>(i)];
-    }
-    Eigen::Isometry3d T;
-    try {
-      T = registerPointSets(p_model, p_measured);
-    } catch (const InputError& e) {
-      estimate.status = FrameStatus::kDegenerate;
-      estimate.message = e.message();
-      return estimate;
-    }
-    Eigen::Vector3d new_tool = tool;
-    // (b) Given the rotation, the tool offset and the base translation by linear least squares:
-    // p_i - R p_f,i = R R_f,i t + t_wb.
-    if (options.estimate_tool) {
-      const Eigen::Matrix3d& R = T.linear();
-      Eigen::MatrixXd A_rotated(3 * m, 6);
-      for (int i = 0; i < m; ++i) {
-        A_rotated.block<3, 3>(3 * i, 0) = R * R_flange[static_cast<size_t>(i)];
-        A_rotated.block<3, 3>(3 * i, 3) = Eigen::Matrix3d::Identity();
-        rhs.segment<3>(3 * i) =
-            p_measured[static_cast<size_t>(i)] - R * p_flange[static_cast<size_t>(i)];
-      }
-      const Eigen::Matrix<double, 6, 1> x = A_rotated.colPivHouseholderQr().solve(rhs);
-      new_tool = x.head<3>();
-      T.translation() = x.tail<3>();
-    }
-    const double change =
-        std::max({(new_tool - tool).norm(), (T.translation() - T_world_base.translation()).norm(),
-                  1000.0 * rotationAngle(T.linear() * T_world_base.linear().transpose())});
-    tool = new_tool;
-    T_world_base = T;
-    estimate.iterations = iteration;
-    if (!options.estimate_tool || change <= options.tolerance_mm) {
-      estimate.status = FrameStatus::kConverged;
-      estimate.message = options.estimate_tool ? "the frames stopped changing"
-                                               : "world frame by one rigid registration";
-      break;
-    }
-  }
+  SharedFrameProblem problem;
+  problem.R_flange = R_flange;
+  problem.p_flange = p_flange;
+  problem.p_measured = p_measured;
+  problem.slot.assign(static_cast<size_t>(m), 0);
+  problem.offsets = {estimate.tool_offset_mm};
+  problem.free = {options.estimate_tool};
+  const SharedFrameFit fit = fitSharedFrames(problem, options);
+  estimate.status = fit.status;
+  estimate.message = fit.message;
+  estimate.iterations = fit.iterations;
+  if (fit.status == FrameStatus::kDegenerate) return estimate;
+  const Eigen::Isometry3d T_world_base = fit.T_world_base;
+  const Eigen::Vector3d tool = fit.offsets[0];
   estimate.T_world_base = T_world_base;
   estimate.tool_offset_mm = tool;
   const KinematicModel registered = withFrames(model, estimate);
@@ -438,35 +517,28 @@ nlohmann::json toJson(const FrameEstimate& frames, const KinematicModel& model) 
   out["gimbal_margin_rad"] = frames.gimbal_margin_rad;
   out["initial"] = toJson(frames.initial);
   out["final"] = toJson(frames.final);
+  if (frames.orientation_rms_deg_tool_only > 0.0 || frames.orientation_frame_estimated) {
+    nlohmann::json orientation = {
+        {"instrument_frame_estimated", frames.orientation_frame_estimated},
+        {"rms_deg_tool_rotation_only", frames.orientation_rms_deg_tool_only},
+        {"rms_deg", frames.orientation_rms_deg}};
+    if (frames.orientation_frame_estimated) {
+      const Eigen::AngleAxisd turn(frames.R_instrument_world);
+      nlohmann::json R = nlohmann::json::array();
+      for (int r = 0; r < 3; ++r) {
+        R.push_back({frames.R_instrument_world(r, 0), frames.R_instrument_world(r, 1),
+                     frames.R_instrument_world(r, 2)});
+      }
+      orientation["R_instrument_world"] = R;
+      orientation["angle_deg"] = turn.angle() * kRadToDeg;
+      orientation["axis"] = {turn.axis().x(), turn.axis().y(), turn.axis().z()};
+    }
+    out["orientation"] = orientation;
+  }
   return out;
 }
 
 namespace {
-
-// The model with its target rows removed, and the tool offset moved by `target_offset_mm` (in
-// the TCP frame, which the translation-only tool row leaves parallel to the flange frame).
-KinematicModel singleTargetModel(const KinematicModel& model, int target) {
-  KinematicModel out = model;
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
-  out.chain.clear();
-  for (const ElementaryTransform& t : model.chain) {
-    if (t.target < 0) {
-      out.chain.push_back(t);
-    } else if (t.target == target) {
-      if (t.isRotation()) {
-        throw InputError("frame registration: target '" + model.targets[static_cast<size_t>(target)] +
-                         "' has a rotation; target rows must be translations");
-      }
-      offset[static_cast<int>(t.axis)] += t.nominal;
-    }
-  }
-  out.rows.erase(std::remove_if(out.rows.begin(), out.rows.end(),
-                                [&](const ChainRow& row) { return row.first >= parameterCount(out); }),
-                 out.rows.end());
-  out.targets.clear();
-  requireToolRow(out, "frame registration");
-  return withToolOffset(out, toolOffsetOf(out) + offset);
-}
 
 int toolRotationRow(const KinematicModel& model) {
   for (size_t r = 0; r < model.rows.size(); ++r) {
@@ -545,57 +617,296 @@ KinematicModel withToolRotation(const KinematicModel& model, const Eigen::Matrix
   return out;
 }
 
+namespace {
+
+// Flange poses (the common chain up to the tool row) of every measurement, nominal geometry.
+void flangePoses(const KinematicModel& model, const MeasurementSet& data,
+                 std::vector<Eigen::Matrix3d>* R_flange, std::vector<Eigen::Vector3d>* p_flange) {
+  const int tool = toolRowStart(model);
+  for (const Measurement& meas : data.measurements) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int k = kBaseRowSize; k < tool; ++k) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+      if (t.target >= 0) continue;
+      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, meas.q, 0.0));
+    }
+    R_flange->push_back(T.linear());
+    p_flange->push_back(T.translation());
+  }
+}
+
+// Nominal offset of target k in the TCP frame (its translations summed).
+Eigen::Vector3d targetOffsetOf(const KinematicModel& model, int target) {
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  for (const ElementaryTransform& t : model.chain) {
+    if (t.target != target) continue;
+    if (t.isRotation()) {
+      throw InputError("frame registration: target '" +
+                       model.targets[static_cast<size_t>(target)] +
+                       "' has a rotation; target rows must be translations");
+    }
+    offset[static_cast<int>(t.axis)] += t.nominal;
+  }
+  return offset;
+}
+
+// The shared-frame problem of all measurements: slot 0 the TCP, slot k + 1 target k.
+SharedFrameProblem sharedProblem(const KinematicModel& model, const MeasurementSet& data,
+                                 const FrameRegistrationOptions& options) {
+  SharedFrameProblem p;
+  flangePoses(model, data, &p.R_flange, &p.p_flange);
+  const Eigen::Vector3d tool = toolOffsetOf(model);
+  const size_t slots = model.targets.size() + 1;
+  std::vector<int> counts(slots, 0);
+  for (const Measurement& meas : data.measurements) {
+    const int slot = meas.target + 1;
+    if (slot < 0 || slot >= static_cast<int>(slots)) {
+      throw InputError("frame registration: a measurement names target " +
+                       std::to_string(meas.target) + ", which the model does not have");
+    }
+    p.slot.push_back(slot);
+    p.p_measured.push_back(meas.p_world_tcp_mm);
+    ++counts[static_cast<size_t>(slot)];
+  }
+  p.offsets.push_back(tool);
+  p.free.push_back(options.estimate_tool && counts[0] > 0);
+  for (size_t k = 0; k + 1 < slots; ++k) {
+    p.offsets.push_back(tool + targetOffsetOf(model, static_cast<int>(k)));
+    p.free.push_back(counts[k + 1] > 0);
+  }
+  return p;
+}
+
+void checkMeasurements(const KinematicModel& model, const MeasurementSet& data,
+                       FrameEstimate* estimate) {
+  if (data.size() < 3) {
+    estimate->message = "at least 3 poses are needed (got " + std::to_string(data.size()) + ")";
+    return;
+  }
+  for (const Measurement& meas : data.measurements) {
+    if (meas.q.size() != jointCount(model)) {
+      estimate->message = "a measurement has " + std::to_string(meas.q.size()) +
+                          " joint values, the model " + std::to_string(jointCount(model)) +
+                          " joints";
+      return;
+    }
+    if (!meas.q.allFinite() || !meas.p_world_tcp_mm.allFinite()) {
+      estimate->message = "a measurement holds a value that is not finite";
+      return;
+    }
+  }
+  estimate->status = FrameStatus::kConverged;  // provisional: the inputs are fit to use
+}
+
+// The world frame and every measured target's offset from one fit of all measurements.
+KinematicModel registerSharedFrames(const KinematicModel& model, const MeasurementSet& data,
+                                    const FrameRegistrationOptions& options,
+                                    FrameEstimate* estimate) {
+  estimate->tool_estimated = options.estimate_tool;
+  estimate->tool_offset_mm = toolOffsetOf(model);
+  checkMeasurements(model, data, estimate);
+  if (estimate->status != FrameStatus::kConverged) return model;
+  const int n = parameterCount(model);
+  estimate->initial = positionErrors(model, Eigen::VectorXd::Zero(n), data);
+  const SharedFrameProblem problem = sharedProblem(model, data, options);
+  const SharedFrameFit fit = fitSharedFrames(problem, options);
+  estimate->status = fit.status;
+  estimate->message = fit.message;
+  estimate->iterations = fit.iterations;
+  if (fit.status == FrameStatus::kDegenerate) return model;
+  estimate->T_world_base = fit.T_world_base;
+  const Eigen::Vector3d tool = problem.free[0] ? fit.offsets[0] : problem.offsets[0];
+  estimate->tool_offset_mm = tool;
+  KinematicModel out = withToolOffset(withWorldFrame(model, fit.T_world_base), tool);
+  for (size_t k = 0; k < model.targets.size(); ++k) {
+    if (!problem.free[k + 1]) continue;
+    const Eigen::Vector3d offset = fit.offsets[k + 1] - tool;
+    for (ElementaryTransform& t : out.chain) {
+      if (t.target == static_cast<int>(k)) t.nominal = offset[static_cast<int>(t.axis)];
+    }
+  }
+  for (int k = 0; k < kBaseRowSize; ++k) {
+    estimate->base_row_values[k] = out.chain[static_cast<size_t>(k)].nominal;
+  }
+  estimate->gimbal_margin_rad = 0.5 * kPi - std::abs(estimate->base_row_values[4]);
+  estimate->final = positionErrors(out, Eigen::VectorXd::Zero(n), data);
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << estimate->message << "; position error rms " << estimate->initial.rms_mm << " -> "
+      << estimate->final.rms_mm << " mm";
+  estimate->message = msg.str();
+  return out;
+}
+
+// RMS orientation error (deg) of the model's nominal geometry against the data's orientations.
+double orientationRmsDeg(const KinematicModel& model, const MeasurementSet& data) {
+  return orientationStatistics(measurementErrors(model, Eigen::VectorXd::Zero(parameterCount(model)),
+                                                 data))
+      .rms_deg;
+}
+
+}  // namespace
+
 KinematicModel withRegisteredFrames(const KinematicModel& model, const MeasurementSet& data,
                                     const FrameRegistrationOptions& options, FrameEstimate* frames) {
-  // The target measured most carries the world frame.
-  std::vector<int> counts(model.targets.size() + 1, 0);
-  for (const Measurement& m : data.measurements) {
-    if (m.target >= -1 && m.target < static_cast<int>(model.targets.size())) {
-      ++counts[static_cast<size_t>(m.target + 1)];
-    }
+  options.validate();
+  requireBaseRow(model, "frame registration");
+  requireToolRow(model, "frame registration");
+  FrameEstimate estimate;
+  KinematicModel out = registerSharedFrames(model, data, options, &estimate);
+  if (estimate.usable() && hasOrientation(data)) {
+    out = withOrientationFrames(out, data, options, &estimate);
   }
-  const int main_target =
-      static_cast<int>(std::max_element(counts.begin(), counts.end()) - counts.begin()) - 1;
-  auto measurementsOf = [&](int target) {
-    MeasurementSet out;
-    out.source = data.source;
-    for (const Measurement& m : data.measurements) {
-      if (m.target == target) {
-        out.measurements.push_back(m);
-        out.measurements.back().target = -1;
-      }
-    }
-    return out;
-  };
-  const MeasurementSet main_data = measurementsOf(main_target);
-  const KinematicModel main_model = singleTargetModel(model, main_target);
-  FrameEstimate estimate = estimateWorldAndTool(main_model, main_data, options);
   if (frames != nullptr) *frames = estimate;
   if (!estimate.usable()) return model;
-
-  const Eigen::Vector3d tool_before = toolOffsetOf(model);
-  KinematicModel out = withWorldFrame(model, estimate.T_world_base);
-  if (main_target < 0) out = withToolOffset(out, estimate.tool_offset_mm);
-  // Each target's offset in the TCP frame, from its own measurements with the world frame fixed.
-  FrameRegistrationOptions per_target = options;
-  for (size_t k = 0; k < model.targets.size(); ++k) {
-    const MeasurementSet target_data = measurementsOf(static_cast<int>(k));
-    if (target_data.size() < 3) continue;
-    const KinematicModel target_model =
-        withWorldFrame(singleTargetModel(model, static_cast<int>(k)), estimate.T_world_base);
-    per_target.estimate_tool = true;
-    const FrameEstimate target_frames = estimateWorldAndTool(target_model, target_data, per_target);
-    if (!target_frames.usable()) continue;
-    const Eigen::Vector3d offset = target_frames.tool_offset_mm - tool_before;
-    for (ElementaryTransform& t : out.chain) {
-      if (t.target == static_cast<int>(k) && !t.isRotation()) t.nominal = offset[static_cast<int>(t.axis)];
-    }
-  }
-  if (hasOrientation(data)) {
-    out = withToolRotation(out, estimateToolRotation(out, data));
-  }
   validateModel(out);
   return out;
+}
+
+// The orientation frames: the tool rotation always, the instrument's orientation frame when
+// asked or, in auto mode, when the tool rotation alone leaves the orientations far off.
+KinematicModel withOrientationFrames(const KinematicModel& model, const MeasurementSet& data,
+                                     const FrameRegistrationOptions& options,
+                                     FrameEstimate* estimate) {
+  KinematicModel out = withToolRotation(model, estimateToolRotation(model, data));
+  estimate->orientation_rms_deg_tool_only = orientationRmsDeg(out, data);
+  estimate->orientation_rms_deg = estimate->orientation_rms_deg_tool_only;
+  const bool wanted =
+      options.orientation_frame == OrientationFrameMode::kEstimate ||
+      (options.orientation_frame == OrientationFrameMode::kAuto &&
+       estimate->orientation_rms_deg_tool_only > options.orientation_frame_auto_deg);
+  if (!wanted) return out;
+  OrientationFrames both;
+  try {
+    both = estimateOrientationFrames(model, data);
+  } catch (const InputError&) {
+    return out;  // the poses do not determine a second rotation: keep the tool rotation alone
+  }
+  const KinematicModel turned = withToolRotation(model, both.R_flange_tool);
+  const double rms = orientationRmsDeg(turned, inPositionFrame(data, both.R_instrument_world));
+  // In auto mode the instrument frame is kept only when it explains the orientations far better.
+  if (options.orientation_frame == OrientationFrameMode::kAuto &&
+      !(rms < 0.5 * estimate->orientation_rms_deg_tool_only)) {
+    return out;
+  }
+  estimate->orientation_frame_estimated = true;
+  estimate->R_instrument_world = both.R_instrument_world;
+  estimate->orientation_rms_deg = rms;
+  return turned;
+}
+
+MeasurementSet inPositionFrame(const MeasurementSet& data,
+                               const Eigen::Matrix3d& R_instrument_world) {
+  MeasurementSet out = data;
+  for (Measurement& m : out.measurements) {
+    if (m.has_orientation) m.R_world_tcp = R_instrument_world.transpose() * m.R_world_tcp;
+  }
+  return out;
+}
+
+namespace {
+
+// World-frame orientations of the frame before the tool row (nominal geometry).
+std::vector<Eigen::Matrix3d> flangeOrientations(const KinematicModel& model,
+                                                const MeasurementSet& data) {
+  const int tool = toolRowStart(model);
+  std::vector<Eigen::Matrix3d> out;
+  for (const Measurement& m : data.measurements) {
+    if (!m.has_orientation) continue;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int k = 0; k < tool; ++k) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, m.q, 0.0));
+    }
+    out.push_back(T.linear());
+  }
+  return out;
+}
+
+// The rotation A minimising sum |A u_i - v_i|^2 (no centring: rotation vectors of relative
+// rotations transform as vectors, R_meas,i R_meas,j^T = A (F_i F_j^T) A^T). Throws InputError
+// when the u_i do not span two directions.
+Eigen::Matrix3d rotateVectorsOnto(const std::vector<Eigen::Vector3d>& u,
+                                  const std::vector<Eigen::Vector3d>& v) {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < u.size(); ++i) {
+    H += u[i] * v[i].transpose();
+    spread += u[i] * u[i].transpose();
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> check(spread);
+  if (!(check.singularValues()[1] > 1e-6 * check.singularValues()[0])) {
+    throw InputError(
+        "orientation frames: the poses turn the flange about one axis only; the instrument's "
+        "orientation frame is not determined");
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix3d U = svd.matrixU();
+  const Eigen::Matrix3d V = svd.matrixV();
+  const Eigen::Vector3d d(1.0, 1.0, (V * U.transpose()).determinant() < 0.0 ? -1.0 : 1.0);
+  return V * d.asDiagonal() * U.transpose();
+}
+
+}  // namespace
+
+OrientationFrames estimateOrientationFrames(const KinematicModel& model,
+                                            const MeasurementSet& data) {
+  requireBaseRow(model, "orientation frames");
+  const std::vector<Eigen::Matrix3d> F = flangeOrientations(model, data);
+  std::vector<Eigen::Matrix3d> M;
+  for (const Measurement& m : data.measurements) {
+    if (m.has_orientation) M.push_back(m.R_world_tcp);
+  }
+  if (M.size() < 3) {
+    throw InputError("orientation frames: at least 3 measured orientations are needed (got " +
+                     std::to_string(M.size()) + ")");
+  }
+  // Relative rotations between poses: their rotation vectors are turned by A alone. Pairs
+  // turned by nearly half a turn have an ill-defined axis and are left out.
+  std::vector<Eigen::Vector3d> u, v;
+  const size_t count = M.size();
+  for (size_t i = 0; i < count; ++i) {
+    for (size_t j : {(i + 1) % count, (i + count / 2) % count}) {
+      if (j == i) continue;
+      const Eigen::Vector3d a = orientationError(F[i], F[j]);
+      const Eigen::Vector3d b = orientationError(M[i], M[j]);
+      if (a.norm() > 2.6 || b.norm() > 2.6) continue;
+      u.push_back(a);
+      v.push_back(b);
+    }
+  }
+  if (u.size() < 2) {
+    throw InputError("orientation frames: too few pairs of poses with a well-defined relative "
+                     "rotation");
+  }
+  OrientationFrames out;
+  out.R_instrument_world = rotateVectorsOnto(u, v);
+  // Alternate the two Procrustes steps from there: each lowers sum |A F_i B - M_i|^2.
+  for (out.iterations = 1; out.iterations <= 50; ++out.iterations) {
+    Eigen::Matrix3d sum_b = Eigen::Matrix3d::Zero();
+    for (size_t i = 0; i < count; ++i) sum_b += F[i].transpose() * out.R_instrument_world.transpose() * M[i];
+    out.R_flange_tool = nearestRotation(sum_b);
+    Eigen::Matrix3d sum_a = Eigen::Matrix3d::Zero();
+    for (size_t i = 0; i < count; ++i) sum_a += M[i] * (F[i] * out.R_flange_tool).transpose();
+    const Eigen::Matrix3d A = nearestRotation(sum_a);
+    const double change = rotationAngle(A * out.R_instrument_world.transpose());
+    out.R_instrument_world = A;
+    if (change < 1e-13) break;
+  }
+  return out;
+}
+
+Eigen::Matrix3d refineInstrumentRotation(const KinematicModel& model, const Eigen::VectorXd& error,
+                                         const MeasurementSet& data) {
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (const Measurement& m : data.measurements) {
+    if (!m.has_orientation) continue;
+    sum += m.R_world_tcp * forwardKinematics(model, m.q, error, m.target).linear().transpose();
+    ++count;
+  }
+  if (count == 0) throw InputError("instrument rotation: no measurement has an orientation");
+  return nearestRotation(sum);
 }
 
 }  // namespace kincal

@@ -49,6 +49,58 @@ std::string crossValidationRows(const std::string& label, const CrossValidationR
   return out;
 }
 
+// ---- Set-up checks: fit quality and weights ----
+
+std::string fitQualitySection(const CalibrationReport& r) {
+  if (!r.fit_quality) return "";
+  const FitQuality& q = *r.fit_quality;
+  std::string md = "## Does the fit explain the data?\n\n";
+  md += fmt::format("{}{}.\n\n", q.poor ? "**No.** " : "", q.message);
+  return md;
+}
+
+std::string weightsSection(const CalibrationReport& r) {
+  if (!r.weights) return "";
+  const VarianceComponentResult& w = *r.weights;
+  std::string md = "## Weights from the residuals\n\n";
+  md += fmt::format(
+      "The file states no standard deviation for some measurements; they were estimated from the "
+      "residuals by variance-component estimation ({}), and the fit, its uncertainty and the "
+      "cross-validation use them.\n\n",
+      w.message);
+  md += "| group | rows | redundancy | σ given | σ estimated | ± | unit |\n"
+        "|---|---:|---:|---:|---:|---:|---|\n";
+  for (const VarianceComponent& c : w.components) {
+    const double scale = c.orientation ? 180.0 / 3.14159265358979323846 : 1.0;
+    md += fmt::format("| {} | {} | {:.1f} | {:.4g} | {} | {} | {} |\n", c.name(), c.rows,
+                      c.redundancy, c.sigma_given * scale,
+                      c.estimated ? fmt::format("{:.4g}", c.sigma * scale) : "stated, kept",
+                      c.estimated ? fmt::format("{:.2g}", c.standard_error * scale) : "",
+                      c.orientation ? "deg" : "mm");
+  }
+  md += "\n";
+  if (r.cross_validation_given_weights && r.cross_validation &&
+      r.cross_validation_given_weights->usable() && r.cross_validation->usable()) {
+    const CrossValidationResult& g = *r.cross_validation_given_weights;
+    const CrossValidationResult& e = *r.cross_validation;
+    md += "What the estimated weights changed on poses the fit did not see:\n\n";
+    md += "| weights | position RMS (mm) | position max (mm) | orientation RMS (deg) |\n"
+          "|---|---:|---:|---:|\n";
+    for (const auto& [label, cv] : {std::pair<const char*, const CrossValidationResult*>{
+                                        "stated or default σ", &g},
+                                    {"estimated σ", &e}}) {
+      md += fmt::format("| {} | {} | {} | {} |\n", label, number(cv->after.rms_mm, 4),
+                        number(cv->after.max_mm, 4),
+                        cv->orientation_after.count > 0 ? number(cv->orientation_after.rms_deg, 4)
+                                                        : "–");
+    }
+    md += "\n";
+  }
+  return md;
+}
+
+// ---- end of the set-up checks ----
+
 // Per-pose position errors before and after, as bars.
 Figure residualFigure(const CalibrationReport& r) {
   Figure f;
@@ -218,6 +270,8 @@ std::string calibrationReportMarkdown(const CalibrationReport& r,
   md += figure("residuals", "Position error of each fitted pose, before and after");
   md += figure("convergence", "Mean and maximum error during the iterations");
 
+  md += fitQualitySection(r);
+  md += weightsSection(r);
   if (r.frames) {
     md += "## Frames found in closed form\n\n";
     md += fmt::format("Before the iterations, the world and tool frames were found by rigid "

@@ -246,8 +246,9 @@ std::vector<Line> contentLines(const std::vector<Line>& all) {
   return lines;
 }
 
-/// The value of a comment line `# orientation: <value>` (any letter case); nothing when the line
-/// is no such line.
+/// The value of a comment line of exactly the documented form `# orientation: <word>` (any letter
+/// case, one word after the colon); nothing for any other line. A remark such as
+/// `# Orientation: measured with the 6-D probe` is a comment: its value is more than one word.
 std::optional<std::string> orientationDirective(const std::string& line) {
   const std::string trimmed = trim(line);
   if (trimmed.empty() || trimmed[0] != '#') return std::nullopt;
@@ -256,7 +257,13 @@ std::optional<std::string> orientationDirective(const std::string& line) {
   if (lowercase(rest.substr(0, keyword.size())) != keyword) return std::nullopt;
   const std::string after = trim(rest.substr(keyword.size()));
   if (after.empty() || after[0] != ':') return std::nullopt;
-  return trim(after.substr(1));
+  const std::string value = trim(after.substr(1));
+  const bool one_word =
+      !value.empty() && std::none_of(value.begin(), value.end(), [](char c) {
+        return std::isspace(static_cast<unsigned char>(c)) != 0;
+      });
+  if (!one_word) return std::nullopt;
+  return value;
 }
 
 std::string joinQuoted(const std::vector<std::string>& names) {
@@ -419,7 +426,7 @@ class CsvParser {
         fail(line.number, fmt::format("'{}' must come before the header (line {})", trim(line.text),
                                       header_line));
       }
-      if (!convention) {  // a remark such as "# orientation: tool down"; say so, read on
+      if (!convention) {  // one word that is no convention ("# orientation: euler"): say so
         warn(line.number, fmt::format("'{}' is read as a comment: '{}' is not an orientation "
                                       "convention (rpy, quaternion, axis-angle or matrix)",
                                       trim(line.text), *value));
@@ -960,7 +967,14 @@ class CsvParser {
       const std::string problem = rotationFromValues(*convention_, orientation, &m.R_world_tcp);
       if (!problem.empty()) fail(line.number, problem);
       m.has_orientation = true;
+      m.orientation_convention = conventionName(*convention_);
+      m.orientation_values.assign(
+          orientation.begin(),
+          orientation.begin() + static_cast<long>(componentNames(*convention_).size()));
     }
+    m.instrument = instrument;
+    m.sigma_position_stated = options_.sigma_position_mm != kDefaultSigmaPosition_mm;
+    m.sigma_orientation_stated = options_.sigma_orientation_rad != kDefaultSigmaOrientation_rad;
     m.sigma_position_mm = Eigen::Vector3d::Constant(options_.sigma_position_mm);
     m.sigma_orientation_rad = Eigen::Vector3d::Constant(options_.sigma_orientation_rad);
     if (!instrument.empty()) {
@@ -969,15 +983,19 @@ class CsvParser {
       if (found != options_.instruments.end()) {
         m.sigma_position_mm = Eigen::Vector3d::Constant(found->second.position_mm);
         m.sigma_orientation_rad = Eigen::Vector3d::Constant(found->second.orientation_rad);
+        m.sigma_position_stated = true;
+        m.sigma_orientation_stated = true;
       }
     }
     if (has_sigma_position) {
       m.sigma_position_mm =
           Eigen::Vector3d(sigma_position[0], sigma_position[1], sigma_position[2]);
+      m.sigma_position_stated = true;
     }
     if (has_sigma_orientation) {
       m.sigma_orientation_rad =
           Eigen::Vector3d(sigma_orientation[0], sigma_orientation[1], sigma_orientation[2]);
+      m.sigma_orientation_stated = true;
     }
     warnAboutDuplicatePose(m, target, instrument, line.number);
     return m;

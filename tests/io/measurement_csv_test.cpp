@@ -673,18 +673,32 @@ TEST(MeasurementCsvOrientation, AStatedConventionWithoutOrientationColumnsIsAWar
   EXPECT_EQ(warnings[0].format(),
             "cell.csv:1: warning: the orientation convention is rpy (stated on line 1), but the "
             "file has no orientation columns; the measurements are read as positions only");
-  // A remark that merely starts like the line is read as a comment, with a warning before the
-  // header; after it, a plain comment.
+  // Only a line of exactly the documented form `# orientation: <word>` states a convention. A
+  // remark of several words is a plain comment, before the header as after it, with no warning;
+  // one word that is no convention is likely a mistaken statement and is warned about.
   warnings.clear();
   const MeasurementSet remarks =
-      parse("# Orientation: tool down\n" + std::string(kHeader) + kPose +
+      parse("# Orientation: measured with the 6-D probe, frame of the tracker\n"
+            "# Orientation: tool down\n# orientation: euler\n" +
+                std::string(kHeader) + kPose +
                 "\n# orientation: see notes\n# orientation of the nest: up\n",
             {}, &warnings);
   EXPECT_EQ(remarks.size(), 1);
+  EXPECT_FALSE(remarks.measurements[0].has_orientation);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_EQ(warnings[0].format(),
-            "cell.csv:1: warning: '# Orientation: tool down' is read as a comment: 'tool down' is "
+            "cell.csv:3: warning: '# orientation: euler' is read as a comment: 'euler' is "
             "not an orientation convention (rpy, quaternion, axis-angle or matrix)");
+  // A remark does not state a convention: rx, ry, rz still need one, and a real statement after
+  // remarks is read.
+  warnings.clear();
+  const MeasurementSet stated = parse(
+      "# Orientation: measured with the probe\n# orientation: rpy\n" +
+          withColumns("rx_deg,ry_deg,rz_deg", {"0,0,90"}),
+      {}, &warnings);
+  EXPECT_TRUE(warnings.empty());
+  ASSERT_TRUE(stated.measurements[0].has_orientation);
+  EXPECT_NEAR(stated.measurements[0].R_world_tcp(1, 0), 1.0, 1e-12);
 }
 
 TEST(MeasurementCsvOrientation, ConventionNamesParse) {

@@ -44,8 +44,20 @@ Eigen::Isometry3d registerPointSets(const std::vector<Eigen::Vector3d>& p_model,
                                     const std::vector<Eigen::Vector3d>& p_measured,
                                     const std::vector<double>& weights = {});
 
+/// What registration does about the frame the orientations are given in.
+enum class OrientationFrameMode {
+  kNone,      ///< the orientations are in the position frame (the world frame)
+  kEstimate,  ///< they are in a frame of their own, turned by an unknown constant rotation
+  kAuto,      ///< estimate that rotation when the tool rotation alone leaves them far off
+};
+
 /// Settings of the frame estimate.
 struct FrameRegistrationOptions {
+  /// The instrument's orientation frame (see estimateOrientationFrames).
+  OrientationFrameMode orientation_frame = OrientationFrameMode::kAuto;
+  /// In auto mode: estimate the orientation frame when the tool rotation alone leaves an RMS
+  /// orientation error above this (deg), and keep it when it halves that error.
+  double orientation_frame_auto_deg = 1.0;
   /// true: the tool offset is unknown and estimated with the world frame; false: the model's
   /// tool offset is kept and only the world frame is estimated (one registration).
   bool estimate_tool = true;
@@ -90,6 +102,15 @@ struct FrameEstimate {
   /// otherwise: what remains is for Levenberg-Marquardt), mm.
   ErrorStatistics initial;
   ErrorStatistics final;
+  /// With orientations: the instrument's orientation frame was found (withRegisteredFrames).
+  /// Then the measured orientations are R_instrument_world R_world_tcp, and
+  /// inPositionFrame(data, R_instrument_world) gives them in the world frame.
+  bool orientation_frame_estimated = false;
+  Eigen::Matrix3d R_instrument_world = Eigen::Matrix3d::Identity();
+  /// RMS orientation error (deg) at the nominal geometry with the tool rotation alone, and with
+  /// the frames finally kept.
+  double orientation_rms_deg_tool_only = 0.0;
+  double orientation_rms_deg = 0.0;
 
   /// True when the frames may be used: converged or at the iteration limit.
   bool usable() const;
@@ -129,13 +150,53 @@ Eigen::Matrix3d estimateToolRotation(const KinematicModel& model, const Measurem
 KinematicModel withToolRotation(const KinematicModel& model, const Eigen::Matrix3d& R_flange_tool);
 
 /// The unknown frames of a measurement set found in closed form and written into the model:
-/// the world frame and the tool offset (estimateWorldAndTool), the tool orientation when the
-/// data has orientations (a tool_rotation row is added when needed), and the offset of each of
-/// the model's targets, from that target's measurements alone. `frames` receives the estimate
-/// of the target measured most (of the TCP when there are no targets). Throws InputError as
+/// the world frame, the tool offset and the offset of each of the model's targets, all from one
+/// fit of every measurement with the world frame shared by all targets (the alternation of
+/// estimateWorldAndTool with one tool offset per target); then, when the data has orientations,
+/// the tool orientation (a tool_rotation row is added when needed) and, as
+/// options.orientation_frame says, the instrument's orientation frame, which the caller applies
+/// to the data with inPositionFrame(data, frames->R_instrument_world). `frames` receives the
+/// estimate; initial and final are over all measurements. Throws InputError as
 /// estimateWorldAndTool does; returns the model unchanged when the estimate is not usable.
 KinematicModel withRegisteredFrames(const KinematicModel& model, const MeasurementSet& data,
                                     const FrameRegistrationOptions& options, FrameEstimate* frames);
+
+/// The two constant rotations of 6-D data: R_measured,i = R_instrument_world R_world_flange,i
+/// R_flange_tool, with R_world_flange,i from the model's nominal geometry (world frame already
+/// registered from the positions).
+struct OrientationFrames {
+  Eigen::Matrix3d R_instrument_world = Eigen::Matrix3d::Identity();  ///< instrument side
+  Eigen::Matrix3d R_flange_tool = Eigen::Matrix3d::Identity();       ///< tool side
+  int iterations = 0;  ///< of the alternation that refines the closed-form start
+};
+
+/// Both rotations in closed form: the rotation vectors of relative rotations between poses,
+/// log(R_measured,i R_measured,j^T) = R_instrument_world log(F_i F_j^T), give R_instrument_world
+/// by an orthogonal Procrustes fit; R_flange_tool follows as the rotation nearest the mean of
+/// F_i^T R_instrument_world^T R_measured,i; the two Procrustes steps then alternate to the least
+/// squares (chordal) optimum. Throws InputError with fewer than 3 orientations or flange
+/// rotations about one axis only (then the instrument's frame is not determined).
+OrientationFrames estimateOrientationFrames(const KinematicModel& model, const MeasurementSet& data);
+
+/// The data with each measured orientation re-expressed in the position (world) frame:
+/// R_world_tcp <- R_instrument_world^T R_world_tcp. Positions are unchanged.
+MeasurementSet inPositionFrame(const MeasurementSet& data, const Eigen::Matrix3d& R_instrument_world);
+
+/// The instrument-side rotation that best explains `data` (orientations as measured, in the
+/// instrument's frame) given the fit `error` of `model`: the rotation nearest to the sum of
+/// R_measured,i R_model,i^T. Alternated with the solver, it refines the closed-form estimate.
+/// Throws InputError when no measurement has an orientation.
+Eigen::Matrix3d refineInstrumentRotation(const KinematicModel& model, const Eigen::VectorXd& error,
+                                         const MeasurementSet& data);
+
+/// The orientation frames of 6-D data written into a model whose world frame is already right:
+/// the tool rotation always (a tool_rotation row), and the instrument's orientation frame as
+/// options.orientation_frame says (auto: when the tool rotation alone leaves more than
+/// orientation_frame_auto_deg rms, and the instrument frame halves that). Sets the orientation
+/// fields of `estimate`; the caller applies estimate->R_instrument_world with inPositionFrame.
+KinematicModel withOrientationFrames(const KinematicModel& model, const MeasurementSet& data,
+                                     const FrameRegistrationOptions& options,
+                                     FrameEstimate* estimate);
 
 /// Transform of the model's base row at its nominal values (zero error). Throws InputError when
 /// the model has no such base row.

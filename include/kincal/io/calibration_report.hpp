@@ -21,6 +21,8 @@
 #include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/measure/suspicious_measurements.hpp"
 #include "kincal/identify/uncertainty.hpp"
+#include "kincal/identify/variance_components.hpp"
+#include "kincal/measure/fit_quality.hpp"
 
 namespace kincal {
 
@@ -48,6 +50,11 @@ struct CalibrationReport {
   std::optional<CrossValidationResult> cross_validation_frames_only;
   std::optional<CrossValidationResult> cross_validation;
   std::vector<std::string> outputs;  ///< files the calibration wrote (model, URDF, ...)
+  /// Set-up checks: the fit against the sigmas, the sigmas estimated from the residuals, and
+  /// the cross-validation with the stated (or default) sigmas, to show what the estimate changed.
+  std::optional<FitQuality> fit_quality;
+  std::optional<VarianceComponentResult> weights;
+  std::optional<CrossValidationResult> cross_validation_given_weights;
 };
 
 /// Writes `folder`/report.md and its figures (PNG and SVG by gnuplot, with their CSV data),

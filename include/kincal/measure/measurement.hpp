@@ -38,6 +38,18 @@ struct Measurement {
       Eigen::Vector3d::Constant(kDefaultSigmaOrientation_rad);
   int target = -1;      ///< index into KinematicModel::targets; -1: the model's TCP
   int source_line = 0;  ///< line in the file it came from (0 when simulated)
+  /// The instrument that took it (the file's `instrument` column); empty when not said.
+  std::string instrument;
+  /// True when the standard deviations were stated (sigma columns, an instrument's or the
+  /// reader's option), false when they are the defaults: then they may be estimated from the
+  /// residuals (variance_components.hpp).
+  bool sigma_position_stated = false;
+  bool sigma_orientation_stated = false;
+  /// The orientation as the file gave it: the values of `orientation_convention`'s columns in
+  /// that convention's order (roll, pitch, yaw; qw, qx, qy, qz; rx, ry, rz; r11..r33), angles in
+  /// rad. Empty when simulated. Kept so that a misread convention can be tested afterwards.
+  std::vector<double> orientation_values;
+  std::string orientation_convention;  ///< "rpy", "quaternion", "axis-angle", "matrix" or ""
 
   /// Residual rows this measurement contributes: 3, or 6 with orientation.
   int rows() const { return has_orientation ? 6 : 3; }
