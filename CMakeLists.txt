@@ -88,6 +88,7 @@ add_library(kincal
   src/io/builtin_models.cpp
   src/identify/uncertainty.cpp
   src/identify/variance_components.cpp
+  src/identify/setup_diagnosis.cpp
   src/identify/cross_validation.cpp
   src/identify/frame_registration.cpp
   src/campaign/study.cpp

@@ -34,6 +34,7 @@ kincal_add_test(identify cross_validation_test)
 kincal_add_test(identify frame_registration_test)
 kincal_add_test(identify orientation_frame_test)
 kincal_add_test(identify variance_components_test)
+kincal_add_test(identify setup_diagnosis_test)
 kincal_add_test(identify ceres_calibration_test)
 kincal_add_test(campaign monte_carlo_test)
 # The counting operator new of the benchmarks, shared.

@@ -42,6 +42,7 @@
 #include "kincal/identify/observability.hpp"
 #include "kincal/identify/uncertainty.hpp"
 #include "kincal/identify/variance_components.hpp"
+#include "kincal/identify/setup_diagnosis.hpp"
 
 // campaign
 #include "kincal/campaign/monte_carlo.hpp"

@@ -145,22 +145,31 @@ TEST(OrientationFrames, NinetyDegreeProbeFrameIsFoundAndTheRobotRecovered) {
 TEST(FitQuality, ComparesEachKindWithItsSigma) {
   SixDCell cell = sixDCell(11, Eigen::Matrix3d::Identity(), 0.0, 0.0);
   const Eigen::VectorXd truth = cell.truth;
-  // Residuals of exactly 3 sigma in x for every position, 30 sigma about z for orientations.
+  // Residuals of exactly 3 sigma on each axis for every position, 10 sigma on each axis for
+  // every orientation.
   for (Measurement& m : cell.data.measurements) {
     m.sigma_position_mm.setConstant(0.1);
     m.sigma_orientation_rad.setConstant(1e-4);
-    m.p_world_tcp_mm.x() += 0.3;
-    m.R_world_tcp = Eigen::AngleAxisd(3e-3, Eigen::Vector3d::UnitZ()) * m.R_world_tcp;
+    m.p_world_tcp_mm += Eigen::Vector3d::Constant(0.3);
+    m.R_world_tcp = Eigen::AngleAxisd(std::sqrt(3.0) * 1e-3, Eigen::Vector3d::Ones().normalized()) *
+                    m.R_world_tcp;
   }
   const FitQuality q = assessFitQuality(cell.truth_model, truth, cell.data);
   EXPECT_EQ(q.position_rows, 3 * cell.data.size());
-  EXPECT_NEAR(q.position_rms_mm, 0.3, 1e-9);
-  EXPECT_NEAR(q.orientation_rms_deg, 3e-3 * kRadToDeg, 1e-6);
+  EXPECT_NEAR(q.position_rms_mm, 0.3 * std::sqrt(3.0), 1e-9);
   EXPECT_NEAR(q.position_sigma_mm, 0.1, 1e-12);
-  EXPECT_NEAR(q.position_ratio, 3.0 / std::sqrt(3.0), 1e-9);
-  EXPECT_NEAR(q.orientation_ratio, 30.0 / std::sqrt(3.0), 1e-6);
+  EXPECT_NEAR(q.position_ratio, 3.0, 1e-9);
+  EXPECT_NEAR(q.position_robust_ratio, 1.4826 * 3.0, 1e-6);
+  EXPECT_NEAR(q.orientation_rms_deg, std::sqrt(3.0) * 1e-3 * kRadToDeg, 1e-6);
+  EXPECT_NEAR(q.orientation_ratio, 10.0, 1e-4);
   EXPECT_FALSE(q.position_poor);
-  EXPECT_FALSE(q.orientation_poor);  // 17.3 sigma: within the limit of 20
+  EXPECT_FALSE(q.orientation_poor);  // typically 14.8 sigma: within the limit of 20
+  // A few gross errors do not make a fit poor; the robust ratio ignores them.
+  MeasurementSet outliers = cell.data;
+  for (int i = 0; i < 3; ++i) outliers.measurements[static_cast<size_t>(i)].p_world_tcp_mm.x() += 50.0;
+  const FitQuality with_outliers = assessFitQuality(cell.truth_model, truth, outliers);
+  EXPECT_GT(with_outliers.position_ratio, 20.0);
+  EXPECT_FALSE(with_outliers.position_poor) << with_outliers.message;
   FitQualityOptions strict;
   strict.max_sigma_ratio = 10.0;
   const FitQuality s = assessFitQuality(cell.truth_model, truth, cell.data, strict);

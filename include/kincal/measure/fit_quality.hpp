@@ -22,10 +22,14 @@ namespace kincal {
 
 /// When a fit is called poor.
 struct FitQualityOptions {
-  /// Poor when the RMS of the position (or the orientation) residuals, in units of their
-  /// standard deviations, exceeds this. A fit that explains its data leaves about 1.
+  /// Poor when the typical position (or orientation) residual, in units of its standard
+  /// deviation, exceeds this: 1.4826 times the median |residual / sigma| over the rows, which
+  /// is the RMS ratio for normal residuals but is not moved by a few gross errors (those are
+  /// for the robust loss and the suspicious-measurement check). A fit that explains its data
+  /// leaves about 1.
   double max_sigma_ratio = 20.0;
-  /// Poor when the orientation error exceeds this RMS angle (deg) whatever the stated sigma: no
+  /// Poor when the typical orientation angle (sqrt(3) times the robust per-axis error) exceeds
+  /// this (deg) whatever the stated sigma: no
   /// instrument worth calibrating with reads orientations this badly.
   double max_orientation_rms_deg = 3.0;
 
@@ -41,10 +45,12 @@ struct FitQuality {
   double position_rms_mm = 0.0;     ///< RMS of |measured - modelled position|, mm
   double position_sigma_mm = 0.0;   ///< RMS of the per-coordinate standard deviations, mm
   double position_ratio = 0.0;      ///< RMS of (residual / sigma) over the position rows
+  double position_robust_ratio = 0.0;  ///< 1.4826 median |residual / sigma|, position rows
   int orientation_rows = 0;         ///< orientation residual rows (3 per 6-D measurement)
   double orientation_rms_deg = 0.0;    ///< RMS of the angle between measured and modelled, deg
   double orientation_sigma_deg = 0.0;  ///< RMS of the per-axis standard deviations, deg
   double orientation_ratio = 0.0;      ///< RMS of (residual / sigma) over the orientation rows
+  double orientation_robust_ratio = 0.0;  ///< 1.4826 median |residual / sigma|, orientation
   bool position_poor = false;     ///< the position limit is exceeded
   bool orientation_poor = false;  ///< an orientation limit is exceeded
 };
