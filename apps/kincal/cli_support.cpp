@@ -83,6 +83,25 @@ CsvOptions toCsvOptions(const CsvCliOptions& o) {
       throw InputError(fmt::format("{}: {} is not a positive number", option, value));
     }
   }
+  if (o.swap_joints.size() % 2 != 0) {
+    throw InputError("--swap-joints takes pairs of joint names: A,B");
+  }
+  for (size_t i = 0; i + 1 < o.swap_joints.size(); i += 2) {
+    csv.swapped_joints.emplace_back(o.swap_joints[i], o.swap_joints[i + 1]);
+  }
+  csv.flipped_joints = o.flip_joints;
+  for (const std::string& text : o.joint_offsets) {
+    const auto [name, value] = splitAt(text, '=', "--joint-offset-deg");
+    double degrees = 0.0;
+    try {
+      size_t used = 0;
+      degrees = std::stod(value, &used);
+      if (used != value.size() || !std::isfinite(degrees)) throw std::invalid_argument(value);
+    } catch (const std::exception&) {
+      throw InputError("--joint-offset-deg " + text + ": '" + value + "' is not a number");
+    }
+    csv.joint_offsets[name] = degrees * kDegToRad;
+  }
   csv.sigma_position_mm = o.sigma_position_mm;
   csv.sigma_orientation_rad = o.sigma_orientation_deg * kDegToRad;
   for (const std::string& text : o.instruments) {
@@ -119,6 +138,17 @@ void addCsvOptions(CLI::App* sub, CsvCliOptions* o) {
   sub->add_option("--instrument", o->instruments,
                   "Standard deviations of an instrument named in the file's instrument column: "
                   "NAME=POS_MM or NAME=POS_MM:ORI_DEG (repeatable)");
+  // Joint corrections, for a controller whose conventions differ from the model's.
+  sub->add_option("--swap-joints", o->swap_joints,
+                  "Swap the values of two joints as read: A,B (repeatable)")
+      ->delimiter(',');
+  sub->add_option("--flip-joints", o->flip_joints,
+                  "Negate the values of these joints as read (comma-separated names)")
+      ->delimiter(',');
+  sub->add_option("--joint-offset-deg", o->joint_offsets,
+                  "Add an offset (deg) to a revolute joint's values as read: NAME=DEG, "
+                  "comma-separated")
+      ->delimiter(',');
 }
 
 MeasurementSet readMeasurementsForCli(const std::string& path, const KinematicModel& model,

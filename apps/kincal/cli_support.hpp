@@ -35,6 +35,9 @@ struct CsvCliOptions {
   std::vector<std::string> rename, instruments;
   double sigma_position_mm = kDefaultSigmaPosition_mm;
   double sigma_orientation_deg = kDefaultSigmaOrientation_rad * 180.0 / 3.14159265358979323846;
+  /// Joint corrections: --swap-joints A,B (repeatable), --flip-joints NAMES, --joint-offset-deg
+  /// NAME=DEG (revolute; mm for a prismatic joint).
+  std::vector<std::string> swap_joints, flip_joints, joint_offsets;
 };
 
 /// Adds --angle-unit, --length-unit, --orientation, --rename, --sigma-position-mm,

@@ -24,6 +24,7 @@
 #include "kincal/measure/suspicious_measurements.hpp"
 #include "kincal/identify/uncertainty.hpp"
 #include "kincal/identify/variance_components.hpp"
+#include "kincal/identify/setup_diagnosis.hpp"
 #include "kincal/measure/fit_quality.hpp"
 #include "kincal/model/units.hpp"
 #ifdef KINCAL_HAVE_CERES
@@ -322,6 +323,16 @@ MeasurementSet refineOrientationFrame(FrameEstimate* frames, const KinematicMode
   return data;
 }
 
+/// The set-up diagnosis run when the fit is poor: the data as read against the model as given.
+SetUpDiagnosis diagnoseForPoorFit(const CalibrateOptions& o, const KinematicModel& given_model,
+                                  const MeasurementSet& measured) {
+  DiagnosisOptions options;
+  options.estimate_tool = o.register_frames != "world";
+  const SetUpDiagnosis diagnosis = diagnoseSetUp(given_model, measured, options);
+  fmt::print(stderr, "{}", describeDiagnosis(diagnosis, 3));
+  return diagnosis;
+}
+
 void printWeights(const VarianceComponentResult& weights) {
   fmt::print("weights from the residuals (variance components, {}):\n", weights.message);
   for (const VarianceComponent& c : weights.components) {
@@ -348,6 +359,7 @@ int runCalibrate(CalibrateOptions o) {
   }
   const MeasurementSet measured = readMeasurementsForCli(o.data, model, csv);
   MeasurementSet data = measured;  // orientations turned into the position frame, weights
+  const KinematicModel given_model = model;  // before the frames found in closed form
   MeasurementSet validation;
   if (!o.validation.empty()) validation = readMeasurementsForCli(o.validation, model, csv);
   const std::string report_dir =
@@ -460,12 +472,15 @@ int runCalibrate(CalibrateOptions o) {
   }
   const FitQuality quality =
       assessFitQuality(model, run.result.usable() ? run.result.error : start, data);
+  std::optional<SetUpDiagnosis> diagnosis;
+  if (run.result.usable() && quality.poor) diagnosis = diagnoseForPoorFit(o, given_model, measured);
   if (run.result.usable() && refusePoorFit(o, quality, frames, run.result)) {
     printRun(run, o.threshold);
     fmt::print("{}", run.result.briefReport());
     if (!o.json.empty()) {
       writeJson({{"command", "calibrate"}, {"model", model.name}, {"data", o.data},
                  {"status", "poor fit"}, {"fit_quality", toJson(quality)},
+                 {"diagnosis", toJson(*diagnosis)},
                  {"calibration", toJson(run.result, model)},
                  {"frames", frames ? toJson(*frames, model) : nlohmann::json()}},
                 o.json);
@@ -504,6 +519,7 @@ int runCalibrate(CalibrateOptions o) {
   report["fit_quality"] = toJson(quality);
   report["start_quality"] = toJson(registered_quality);
   if (weights) report["weights"] = toJson(*weights);
+  if (diagnosis) report["diagnosis"] = toJson(*diagnosis);
 
   if (!result.usable()) {
     if (!o.json.empty()) writeJson(report, o.json);

@@ -14,6 +14,7 @@ CommandRunner addModelsCommand(CLI::App& app);
 CommandRunner addSimulateCommand(CLI::App& app);
 CommandRunner addAnalyzeCommand(CLI::App& app);
 CommandRunner addCalibrateCommand(CLI::App& app);
+CommandRunner addDiagnoseCommand(CLI::App& app);
 CommandRunner addEvaluateCommand(CLI::App& app);
 CommandRunner addStudyCommand(CLI::App& app);
 CommandRunner addCompensateCommand(CLI::App& app);

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add(addSimulateCommand);
   add(addAnalyzeCommand);
   add(addCalibrateCommand);
+  add(addDiagnoseCommand);
   add(addEvaluateCommand);
   add(addStudyCommand);
   add(addCompensateCommand);

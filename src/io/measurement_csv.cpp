@@ -357,6 +357,56 @@ std::string display(const Column& column) {
   return fmt::format("'{}' (renamed '{}')", column.header, column.name);
 }
 
+// ---- Joint corrections (CsvOptions::swapped_joints, flipped_joints, joint_offsets) ----
+
+/// The joint corrections of the options, by joint index.
+struct JointCorrections {
+  std::vector<std::pair<int, int>> swaps;
+  std::vector<double> sign;
+  std::vector<double> offset;  // rad or mm
+
+  void apply(Eigen::VectorXd* q) const {
+    for (const auto& [a, b] : swaps) std::swap((*q)[a], (*q)[b]);
+    for (int j = 0; j < q->size(); ++j) {
+      (*q)[j] = sign[static_cast<size_t>(j)] * (*q)[j] + offset[static_cast<size_t>(j)];
+    }
+  }
+};
+
+int jointIndex(const KinematicModel& model, const std::string& name, const std::string& option) {
+  std::string names;
+  for (int j = 0; j < jointCount(model); ++j) {
+    if (model.joints[static_cast<size_t>(j)].name == name) return j;
+    names += (j > 0 ? ", " : "") + model.joints[static_cast<size_t>(j)].name;
+  }
+  throw InputError("option " + option + ": the model has no joint '" + name + "'; its joints are " +
+                   names);
+}
+
+JointCorrections jointCorrections(const KinematicModel& model, const CsvOptions& options) {
+  JointCorrections c;
+  c.sign.assign(static_cast<size_t>(jointCount(model)), 1.0);
+  c.offset.assign(static_cast<size_t>(jointCount(model)), 0.0);
+  for (const auto& [a, b] : options.swapped_joints) {
+    const int ia = jointIndex(model, a, "swapped_joints");
+    const int ib = jointIndex(model, b, "swapped_joints");
+    if (ia == ib) throw InputError("option swapped_joints: joint '" + a + "' swapped with itself");
+    c.swaps.emplace_back(ia, ib);
+  }
+  for (const std::string& name : options.flipped_joints) {
+    c.sign[static_cast<size_t>(jointIndex(model, name, "flipped_joints"))] = -1.0;
+  }
+  for (const auto& [name, value] : options.joint_offsets) {
+    if (!std::isfinite(value)) {
+      throw InputError("option joint_offsets: the offset of joint '" + name + "' is not finite");
+    }
+    c.offset[static_cast<size_t>(jointIndex(model, name, "joint_offsets"))] = value;
+  }
+  return c;
+}
+
+// ---- end of the joint corrections ----
+
 /// Reads a CSV for one model; holds what the header said while the rows are read.
 class CsvParser {
  public:
@@ -380,7 +430,12 @@ class CsvParser {
     }
     MeasurementSet data;
     data.source = source_;
-    for (size_t i = 1; i < lines.size(); ++i) data.measurements.push_back(parseRow(lines[i]));
+    const JointCorrections corrections = jointCorrections(model_, options_);
+    for (size_t i = 1; i < lines.size(); ++i) {
+      Measurement m = parseRow(lines[i]);
+      corrections.apply(&m.q);
+      data.measurements.push_back(std::move(m));
+    }
     warnAboutUnits(lines.front().number);
     warnAboutUnusedInstruments();
     return data;

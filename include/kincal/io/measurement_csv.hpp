@@ -72,6 +72,13 @@ struct CsvOptions {
   /// File header -> kincal header ({"x1", "x_m"}, {"shoulder_pan_joint", "q1"}), applied before
   /// the header is read; the new names follow the usual rules (unit suffix or unit option).
   std::map<std::string, std::string> rename;
+  /// Corrections of the joint values for a controller whose conventions differ from the
+  /// model's, applied to each row as read, in this order: the values of each pair of joints
+  /// (by name) swapped, the joints of `flipped_joints` negated, `joint_offsets` added (rad for a
+  /// revolute joint, mm for a prismatic one). Unknown joint names are an error.
+  std::vector<std::pair<std::string, std::string>> swapped_joints;
+  std::vector<std::string> flipped_joints;
+  std::map<std::string, double> joint_offsets;
 
   CsvOptions() = default;
   CsvOptions(const CsvUnits& units)  // NOLINT(google-explicit-constructor): CsvUnits still works
