@@ -14,7 +14,7 @@ mkdir -p "$out"
   --rename shoulder_pan_joint=q1,shoulder_lift_joint=q2,elbow_joint=q3 \
   --rename wrist_1_joint=q4,wrist_2_joint=q5,wrist_3_joint=q6 \
   --length-unit m --angle-unit rad \
-  --sigma-position-mm 2 --sigma-orientation-deg 0.2 --robust cauchy \
+  --robust cauchy \
   --cross-validate loo \
   -o "$out/ur10e-calibrated.yaml" --json "$out/report.json" --report "$out/report" \
   --export-urdf "$out/ur10e-calibrated.urdf" --export-table "$out/parameters.md"
