@@ -2,6 +2,7 @@
 // and a tracker file with a gross error in it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -153,6 +154,73 @@ TEST(Cli, A6DInstrumentSixMetresAwayTurnedHalfRoundIsRegisteredAndCalibrated) {
   const nlohmann::json check = nlohmann::json::parse(slurp(dir + "/check.json"));
   EXPECT_LT(check["errors"]["max_mm"].get<double>(), 1e-6);
   EXPECT_LT(check["orientation_errors_deg"]["max_deg"].get<double>(), 1e-6);
+}
+
+}  // namespace
+}  // namespace kincal
+
+namespace kincal {
+namespace {
+
+// The UR10e file states no standard deviations: without --sigma-*, they are estimated from the
+// residuals, reported with their uncertainty, and the report shows what they changed on the
+// held-out poses. A wrist camera: about 2 mm and 0.2 deg (what the example once stated by hand).
+TEST(Cli, Ur10eSigmasAreEstimatedFromTheResidualsWhenTheFileStatesNone) {
+  const std::string dir = makeTempDir("kincal-ur10e-weights");
+  std::vector<std::string> args = ur10eArguments(dir);
+  for (const char* option : {"--sigma-position-mm", "--sigma-orientation-deg"}) {
+    const auto at = std::find(args.begin(), args.end(), option);
+    ASSERT_NE(at, args.end());
+    args.erase(at, at + 2);
+  }
+  const CliRun run = runCli(args);
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("weights from the residuals"), std::string::npos) << run.out;
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/report.json"));
+  const nlohmann::json& groups = report["weights"]["components"];
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0]["kind"], "position");
+  EXPECT_TRUE(groups[0]["estimated"].get<bool>());
+  const double sigma_mm = groups[0]["sigma"].get<double>();
+  const double sigma_deg = groups[1]["sigma"].get<double>() * 180.0 / 3.14159265358979;
+  EXPECT_GT(sigma_mm, 1.5);
+  EXPECT_LT(sigma_mm, 2.5);
+  EXPECT_GT(sigma_deg, 0.15);
+  EXPECT_LT(sigma_deg, 0.3);
+  EXPECT_GT(groups[0]["standard_error"].get<double>(), 0.0);
+  EXPECT_LT(groups[0]["standard_error"].get<double>(), 0.2 * sigma_mm);
+  // The held-out comparison: stated (default) weights against estimated ones.
+  ASSERT_TRUE(report.contains("cross_validation_given_weights"));
+  EXPECT_EQ(report["cross_validation_given_weights"]["fold_count"], 23);
+  // Weighted by the estimates, the residual scale of the uncertainty is about 1.
+  EXPECT_NEAR(report["uncertainty"]["sigma_mm"].get<double>(), 1.0, 0.2);
+  const std::string md = slurp(dir + "/report/report.md");
+  EXPECT_NE(md.find("## Weights from the residuals"), std::string::npos);
+  EXPECT_NE(md.find("What the estimated weights changed on poses the fit did not see"),
+            std::string::npos);
+  EXPECT_FALSE(report["fit_quality"]["poor"].get<bool>());
+  // Stated sigmas win: with them, nothing is estimated.
+  const nlohmann::json stated =
+      (runCli(ur10eArguments(dir)), nlohmann::json::parse(slurp(dir + "/report.json")));
+  EXPECT_FALSE(stated.contains("weights"));
+}
+
+// A file whose joint j2 counts the other way: the fit cannot explain it; exit 3, no model, and
+// the JSON report carries the quality and the diagnosis.
+TEST(Cli, APoorFitIsRefusedWithItsDiagnosisInTheJsonReport) {
+  const std::string dir = makeTempDir("kincal-poor-fit");
+  const CliRun run =
+      runCli({"calibrate", "--model", "ur5", "--data",
+              sourcePath("tests/data/bad/setup/flipped_joint.csv"), "-o", dir + "/cal.yaml",
+              "--json", dir + "/report.json", "--no-report"});
+  EXPECT_EQ(run.exit_code, 3) << run.out << run.err;
+  EXPECT_TRUE(slurp(dir + "/cal.yaml").empty());
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/report.json"));
+  EXPECT_EQ(report["status"], "poor fit");
+  EXPECT_TRUE(report["fit_quality"]["poor"].get<bool>());
+  EXPECT_GT(report["fit_quality"]["position_robust_ratio"].get<double>(), 20.0);
+  EXPECT_EQ(report["diagnosis"]["ranked"][0]["id"], "flip:j2");
+  EXPECT_TRUE(report["diagnosis"]["mistake_found"].get<bool>());
 }
 
 }  // namespace
