@@ -55,7 +55,10 @@ std::string fitQualitySection(const CalibrationReport& r) {
   if (!r.fit_quality) return "";
   const FitQuality& q = *r.fit_quality;
   std::string md = "## Does the fit explain the data?\n\n";
-  md += fmt::format("{}{}.\n\n", q.poor ? "**No.** " : "", q.message);
+  md += fmt::format("{}{}. (Against the stated or default standard deviations, before any were "
+                    "estimated: beyond 20 σ typical, or 3° of orientation, no model is written "
+                    "unless `--accept-poor-fit` is given.)\n\n",
+                    q.poor ? "**No.** " : "", q.message);
   return md;
 }
 
