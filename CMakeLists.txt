@@ -71,6 +71,7 @@ add_library(kincal
   src/identify/detail/singular_values.cpp
   src/identify/identifiability.cpp
   src/identify/levenberg_marquardt.cpp
+  src/identify/detail/problem_setup.cpp
   src/measure/robust_loss.cpp
   src/measure/measurement_residuals.cpp
   src/measure/suspicious_measurements.cpp
@@ -96,6 +97,8 @@ add_library(kincal
   src/io/urdf.cpp
   src/io/parameter_table.cpp
   src/io/program_csv.cpp
+  src/io/detail/csv_reader.cpp
+  src/io/detail/chain_rows.cpp
   src/io/gnuplot_figure.cpp
   src/io/study_figures.cpp
   src/io/plan_csv.cpp

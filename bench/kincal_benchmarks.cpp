@@ -11,7 +11,9 @@
 // with noise uniform in [0, 1] mm per coordinate, parameters from the identifiability analysis at
 // the nominal geometry, Levenberg-Marquardt from the nominal model with the paper's settings.
 #include <benchmark/benchmark.h>
+#include <lapacke.h>
 
+#include <Eigen/SVD>
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "identify/detail/singular_values.hpp"
 #include "kincal/io/builtin_models.hpp"
 #include "kincal/identify/ceres_calibration.hpp"
 #include "kincal/model/forward_kinematics.hpp"
@@ -197,6 +200,69 @@ void allocationsPerIteration(benchmark::State& state, const std::string& model_n
   state.counters["allocations_per_iteration"] = per_iteration;
 }
 
+// Singular values alone, as the identifiability analysis needs them, of the column-scaled
+// identification Jacobian (columns of unit norm, zero columns left as they are) of `poses` random
+// poses: kincal's hand-written Golub-Kahan SVD against LAPACK (OpenBLAS) and Eigen.
+enum class SvdMethod { kKincal, kLapackGesdd, kLapackGesvd, kEigenBdc, kEigenJacobi };
+
+Eigen::MatrixXd scaledJacobian(const std::string& model_name, int poses) {
+  const KinematicModel model = builtinModel(model_name);
+  Random rng(20191020 + static_cast<std::uint64_t>(poses));
+  Eigen::MatrixXd A = identificationJacobian(model, randomConfigurations(model, poses, rng));
+  for (Eigen::Index c = 0; c < A.cols(); ++c) {
+    const double norm = A.col(c).norm();
+    if (norm > 0.0) A.col(c) /= norm;
+  }
+  return A;
+}
+
+Eigen::VectorXd lapackSingularValues(const Eigen::MatrixXd& A, bool divide_and_conquer) {
+  Eigen::MatrixXd work = A;  // overwritten by LAPACK
+  const lapack_int m = static_cast<lapack_int>(A.rows());
+  const lapack_int n = static_cast<lapack_int>(A.cols());
+  Eigen::VectorXd s(std::min(m, n));
+  Eigen::VectorXd superb(std::max<lapack_int>(1, std::min(m, n) - 1));
+  const lapack_int info =
+      divide_and_conquer
+          ? LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'N', m, n, work.data(), m, s.data(), nullptr, 1,
+                           nullptr, 1)
+          : LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'N', 'N', m, n, work.data(), m, s.data(), nullptr, 1,
+                           nullptr, 1, superb.data());
+  if (info != 0) throw std::runtime_error("LAPACK SVD failed");
+  return s;
+}
+
+Eigen::VectorXd singularValuesBy(SvdMethod method, const Eigen::MatrixXd& A) {
+  switch (method) {
+    case SvdMethod::kKincal:
+      return detail::singularValues(A);
+    case SvdMethod::kLapackGesdd:
+      return lapackSingularValues(A, true);
+    case SvdMethod::kLapackGesvd:
+      return lapackSingularValues(A, false);
+    case SvdMethod::kEigenBdc:
+      return Eigen::BDCSVD<Eigen::MatrixXd>(A).singularValues();
+    case SvdMethod::kEigenJacobi:
+      return Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues();
+  }
+  return {};
+}
+
+void singularValuesOf(benchmark::State& state, const std::string& model_name, int poses,
+                      SvdMethod method) {
+  const Eigen::MatrixXd A = scaledJacobian(model_name, poses);
+  // Every method must agree with the others before its time means anything.
+  const Eigen::VectorXd reference = Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues();
+  const Eigen::VectorXd s = singularValuesBy(method, A);
+  const double difference = (s - reference).cwiseAbs().maxCoeff() / reference[0];
+  if (!(difference <= 1e-12)) {
+    state.SkipWithError("the singular values differ from JacobiSVD's");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(singularValuesBy(method, A));
+  state.counters["max_difference_to_jacobi"] = difference;
+}
+
 void registerAll() {
   using benchmark::RegisterBenchmark;
   const std::string paper = "irb140-paper";
@@ -207,6 +273,22 @@ void registerAll() {
       ->Unit(benchmark::kMicrosecond);
   RegisterBenchmark(("identifiability/" + paper + "/30").c_str(), identifiabilityOf, paper, 30)
       ->Unit(benchmark::kMicrosecond);
+  const std::vector<std::pair<SvdMethod, std::string>> svd_methods = {
+      {SvdMethod::kKincal, "kincal"},
+      {SvdMethod::kLapackGesdd, "lapack-gesdd"},
+      {SvdMethod::kLapackGesvd, "lapack-gesvd"},
+      {SvdMethod::kEigenBdc, "eigen-bdcsvd"},
+      {SvdMethod::kEigenJacobi, "eigen-jacobisvd"}};
+  const std::vector<std::pair<std::string, int>> svd_sizes = {
+      {paper, 30}, {"iiwa14", 100}, {paper, 10000}};  // 90 x 30, 300 x 37, 30000 x 30
+  for (const auto& [model, poses] : svd_sizes) {
+    for (const auto& [method, name] : svd_methods) {
+      RegisterBenchmark(
+          ("singular_values/" + model + "/" + std::to_string(poses) + "/" + name).c_str(),
+          singularValuesOf, model, poses, method)
+          ->Unit(benchmark::kMicrosecond);
+    }
+  }
   const std::vector<std::pair<Solver, std::string>> solvers = {
       {Solver::kKincal, "kincal"},
       {Solver::kCeres, "ceres"},

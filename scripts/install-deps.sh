@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libceres-dev liburdfdom-dev
+  liblapacke-dev libopenblas-dev
   gnuplot-nox
   clang libclang-rt-14-dev
 )

@@ -124,46 +124,14 @@ class Exchange {
     const Eigen::MatrixXd M = information();
     const double current = searchValue(M, size());
     const double threshold = current + 1e-10 * std::max(1.0, std::abs(current));
-    const auto accept = [&](int c, int r) {
-      add(c);
-      remove(r);
-      *added = c;
-      *removed = r;
-      return true;
-    };
-    // Add first.
-    const int best_candidate = bestAddition(M, size(), -1, criterion_);
-    if (best_candidate >= 0) {
-      std::vector<int> removable = members_;
-      removable.push_back(best_candidate);
-      const int r = bestRemoval(withPose(M, best_candidate, 1.0), size() + 1, removable);
-      if (r != best_candidate && swapValue(M, best_candidate, r) > threshold) {
-        return accept(best_candidate, r);
-      }
-    }
-    // Remove first: the worst pose, then the best candidate for its place.
-    const int worst = bestRemoval(M, size(), members_);
-    int best_c = -1;
-    int best_r = -1;
-    double best_value = threshold;
-    const auto tryReplacing = [&](int r) {
-      const int c = bestAddition(withPose(M, r, -1.0), size() - 1, r, criterion_);
-      if (c < 0 || c == r) return;
-      const double value = swapValue(M, c, r);
-      if (value > best_value) {
-        best_value = value;
-        best_c = c;
-        best_r = r;
-      }
-    };
-    tryReplacing(worst);
-    if (best_c >= 0) return accept(best_c, best_r);
-    // Fedorov: every other pose.
-    for (int r : members_) {
-      if (r != worst) tryReplacing(r);
-    }
-    if (best_c >= 0) return accept(best_c, best_r);
-    return false;
+    Swap swap = addThenRemove(M, threshold);
+    if (!swap.found()) swap = bestReplacement(M, threshold);
+    if (!swap.found()) return false;
+    add(swap.added);
+    remove(swap.removed);
+    *added = swap.added;
+    *removed = swap.removed;
+    return true;
   }
 
   // The criterion of the current design, without the ridge.
@@ -171,6 +139,51 @@ class Exchange {
 
  private:
   int size() const { return static_cast<int>(members_.size()); }
+
+  // A candidate to take in and the member it replaces, with the search value after the swap.
+  struct Swap {
+    int added = -1;
+    int removed = -1;
+    double value = -kInf;
+    bool found() const { return added >= 0; }
+  };
+
+  // DETMAX, add first: the best candidate, then the worst pose of the enlarged design; found
+  // when that is not the candidate itself and the swap beats `threshold`.
+  Swap addThenRemove(const Eigen::MatrixXd& M, double threshold) const {
+    Swap swap;
+    const int c = bestAddition(M, size(), -1, criterion_);
+    if (c < 0) return swap;
+    std::vector<int> removable = members_;
+    removable.push_back(c);
+    const int r = bestRemoval(withPose(M, c, 1.0), size() + 1, removable);
+    if (r == c) return swap;
+    const double value = swapValue(M, c, r);
+    if (value > threshold) swap = {c, r, value};
+    return swap;
+  }
+
+  // `best` becomes the best candidate for the place of member r when it beats `best`.
+  void tryReplacing(const Eigen::MatrixXd& M, int r, Swap* best) const {
+    const int c = bestAddition(withPose(M, r, -1.0), size() - 1, r, criterion_);
+    if (c < 0 || c == r) return;
+    const double value = swapValue(M, c, r);
+    if (value > best->value) *best = {c, r, value};
+  }
+
+  // DETMAX, remove first: the worst pose, then the best candidate for its place; when that does
+  // not beat `threshold`, Fedorov's best swap over every other pose.
+  Swap bestReplacement(const Eigen::MatrixXd& M, double threshold) const {
+    Swap best;
+    best.value = threshold;
+    const int worst = bestRemoval(M, size(), members_);
+    tryReplacing(M, worst, &best);
+    if (best.found()) return best;
+    for (int r : members_) {
+      if (r != worst) tryReplacing(M, r, &best);
+    }
+    return best;
+  }
 
   Eigen::Ref<const Eigen::MatrixXd> block(int c) const {
     return A_.middleRows(static_cast<Eigen::Index>(kRows) * c, kRows);
@@ -290,33 +303,62 @@ class Exchange {
 
   // The eligible candidate whose addition raises the criterion most; -1 when none is eligible.
   int bestAddition(const Eigen::MatrixXd& M, int poses, int skip, PlanCriterion criterion) const {
+    if (usesInverse(criterion)) return bestAdditionByLemma(M, skip, criterion);
+    return bestAdditionByBound(M, poses, skip, criterion);
+  }
+
+  // D, O1 and I: every eligible candidate scored by lemmaChange.
+  int bestAdditionByLemma(const Eigen::MatrixXd& M, int skip, PlanCriterion criterion) const {
     int best = -1;
     double best_value = -kInf;
-    if (usesInverse(criterion)) {
-      const Eigen::MatrixXd AM = A_ * regularizedInverse(M);  // every pose's B at once
-      const bool mean_variance = criterion == PlanCriterion::kI;
-      const Eigen::MatrixXd AMW = mean_variance ? Eigen::MatrixXd(AM * W_) : Eigen::MatrixXd();
-      for (int c = 0; c < pool_.size(); ++c) {
-        if (!eligible(c, skip)) continue;
-        const Eigen::Index row = static_cast<Eigen::Index>(kRows) * c;
-        const double value =
-            lemmaChange(AM.middleRows(row, kRows),
-                        mean_variance ? AMW.middleRows(row, kRows) : AM.middleRows(row, kRows), c,
-                        1.0, criterion);
-        if (value > best_value || best < 0) {
-          best_value = value;
-          best = c;
-        }
+    const Eigen::MatrixXd AM = A_ * regularizedInverse(M);  // every pose's B at once
+    const bool mean_variance = criterion == PlanCriterion::kI;
+    const Eigen::MatrixXd AMW = mean_variance ? Eigen::MatrixXd(AM * W_) : Eigen::MatrixXd();
+    for (int c = 0; c < pool_.size(); ++c) {
+      if (!eligible(c, skip)) continue;
+      const Eigen::Index row = static_cast<Eigen::Index>(kRows) * c;
+      const double value =
+          lemmaChange(AM.middleRows(row, kRows),
+                      mean_variance ? AMW.middleRows(row, kRows) : AM.middleRows(row, kRows), c,
+                      1.0, criterion);
+      if (value > best_value || best < 0) {
+        best_value = value;
+        best = c;
       }
-      return best;
     }
-    // O3 and O4, by branch and bound. With V the eigenvectors of the k smallest eigenvalues L of
-    // M, the smallest eigenvalue of M + a^T a is at most that of the k x k matrix
-    // L + (a V)^T (a V) (its Rayleigh quotients restricted to span V), and no eigenvalue drops, so
-    // this bound's square root bounds O3 and the bound over lambda_max(M)^(1/2) bounds O4.
-    // Candidates are evaluated exactly in decreasing order of their bound until the bound falls
-    // below the best value found: the same choice as evaluating every candidate, at a few
-    // n x n eigenvalue problems instead of thousands.
+    return best;
+  }
+
+  // O3 and O4, by branch and bound. With V the eigenvectors of the k smallest eigenvalues L of
+  // M, the smallest eigenvalue of M + a^T a is at most that of the k x k matrix
+  // L + (a V)^T (a V) (its Rayleigh quotients restricted to span V), and no eigenvalue drops, so
+  // this bound's square root bounds O3 and the bound over lambda_max(M)^(1/2) bounds O4.
+  // Candidates are evaluated exactly in decreasing order of their bound until the bound falls
+  // below the best value found: the same choice as evaluating every candidate, at a few
+  // n x n eigenvalue problems instead of thousands.
+  int bestAdditionByBound(const Eigen::MatrixXd& M, int poses, int skip,
+                          PlanCriterion criterion) const {
+    int best = -1;
+    double best_value = -kInf;
+    Eigen::MatrixXd trial(n_, n_);
+    for (const auto& [bound, c] : additionBounds(M, skip, criterion)) {
+      // A little slack on the bound keeps rounding from cutting the search short.
+      if (best >= 0 && bound * (1.0 + 1e-12) < best_value) break;
+      trial = M;
+      trial.noalias() += block(c).transpose() * block(c);
+      const double value = exactCriterion(trial, poses + 1, criterion);
+      if (value > best_value || best < 0) {
+        best_value = value;
+        best = c;
+      }
+    }
+    return best;
+  }
+
+  // The upper bounds of O3 or O4 (see bestAdditionByBound) of every eligible candidate with it,
+  // largest first (ties: the earlier candidate first).
+  std::vector<std::pair<double, int>> additionBounds(const Eigen::MatrixXd& M, int skip,
+                                                     PlanCriterion criterion) const {
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(M);
     const Eigen::Index k = std::min<Eigen::Index>(6, n_);
     const Eigen::MatrixXd V = eigen.eigenvectors().leftCols(k);
@@ -338,14 +380,20 @@ class Exchange {
     std::sort(bounds.begin(), bounds.end(), [](const auto& x, const auto& y) {
       return x.first > y.first || (x.first == y.first && x.second < y.second);
     });
+    return bounds;
+  }
+
+  // The member of `members` whose removal lowers the criterion least.
+  int bestRemoval(const Eigen::MatrixXd& M, int poses, const std::vector<int>& members) const {
+    if (usesInverse(criterion_)) return bestRemovalByLemma(M, members);
+    int best = members.front();
+    double best_value = -kInf;
     Eigen::MatrixXd trial(n_, n_);
-    for (const auto& [bound, c] : bounds) {
-      // A little slack on the bound keeps rounding from cutting the search short.
-      if (best >= 0 && bound * (1.0 + 1e-12) < best_value) break;
+    for (int c : members) {
       trial = M;
-      trial.noalias() += block(c).transpose() * block(c);
-      const double value = exactCriterion(trial, poses + 1, criterion);
-      if (value > best_value || best < 0) {
+      trial.noalias() -= block(c).transpose() * block(c);
+      const double value = exactCriterion(trial, poses - 1, criterion_);
+      if (value > best_value) {
         best_value = value;
         best = c;
       }
@@ -353,28 +401,15 @@ class Exchange {
     return best;
   }
 
-  // The member of `members` whose removal lowers the criterion least.
-  int bestRemoval(const Eigen::MatrixXd& M, int poses, const std::vector<int>& members) const {
+  // D, O1 and I: every member scored by lemmaChange.
+  int bestRemovalByLemma(const Eigen::MatrixXd& M, const std::vector<int>& members) const {
     int best = members.front();
     double best_value = -kInf;
-    if (usesInverse(criterion_)) {
-      const Eigen::MatrixXd M_inv = regularizedInverse(M);
-      for (int c : members) {
-        const Eigen::MatrixXd B = block(c) * M_inv;
-        const Eigen::MatrixXd BW = criterion_ == PlanCriterion::kI ? Eigen::MatrixXd(B * W_) : B;
-        const double value = lemmaChange(B, BW, c, -1.0, criterion_);
-        if (value > best_value) {
-          best_value = value;
-          best = c;
-        }
-      }
-      return best;
-    }
-    Eigen::MatrixXd trial(n_, n_);
+    const Eigen::MatrixXd M_inv = regularizedInverse(M);
     for (int c : members) {
-      trial = M;
-      trial.noalias() -= block(c).transpose() * block(c);
-      const double value = exactCriterion(trial, poses - 1, criterion_);
+      const Eigen::MatrixXd B = block(c) * M_inv;
+      const Eigen::MatrixXd BW = criterion_ == PlanCriterion::kI ? Eigen::MatrixXd(B * W_) : B;
+      const double value = lemmaChange(B, BW, c, -1.0, criterion_);
       if (value > best_value) {
         best_value = value;
         best = c;

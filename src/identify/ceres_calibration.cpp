@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "model/detail/chain_kernel.hpp"
-#include "identify/detail/problem_checks.hpp"
+#include "identify/detail/problem_setup.hpp"
 #include "identify/detail/residual_statistics.hpp"
 #include "kincal/model/forward_kinematics.hpp"
 #include "kincal/model/jacobian.hpp"
@@ -205,27 +205,18 @@ CalibrationResult calibrateWithCeres(const KinematicModel& model, const Measurem
                                      const SolverOptions& options,
                                      const Eigen::VectorXd& initial_error,
                                      CeresEvaluation evaluation) {
-  options.validate();
-  const int n = parameterCount(model);
   CalibrationResult result;
-  result.parameters = parameters;
-  result.error = initial_error.size() == 0 ? Eigen::VectorXd::Zero(n) : initial_error;
-  if (result.error.size() != n) {
-    throw InputError("calibrateWithCeres: the initial error vector has " +
-                     std::to_string(result.error.size()) + " entries, the model " +
-                     std::to_string(n) + " parameters");
+  if (!detail::startCalibration("calibrateWithCeres", model, data, parameters, options,
+                                initial_error, &result)) {
+    return result;
   }
-  std::string invalid = detail::describeInvalid(model, data, parameters, result.error);
-  if (invalid.empty() && (!isPlainPositionSet(data) || options.loss.loss != RobustLoss::kNone ||
-                          !model.targets.empty())) {
-    invalid =
+  if (!isPlainPositionSet(data) || options.loss.loss != RobustLoss::kNone ||
+      !model.targets.empty()) {
+    detail::refuseProblem(
         "the Ceres comparator solves the paper's problem only (positions of one target, "
         "unit weights, least squares); use kincal's own solver for orientations, weights, "
-        "several targets or a robust loss";
-  }
-  if (!invalid.empty()) {
-    result.status = SolverStatus::kInvalidProblem;
-    result.message = invalid;
+        "several targets or a robust loss",
+        &result);
     return result;
   }
 
@@ -239,8 +230,7 @@ CalibrationResult calibrateWithCeres(const KinematicModel& model, const Measurem
   double initial_cost = 0.0;
   for (double e : norms) initial_cost += e * e;
   if (!std::isfinite(initial_cost)) {
-    result.status = SolverStatus::kInvalidProblem;
-    result.message = "the model gives non-finite positions at the starting point";
+    detail::refuseProblem(detail::kNonFiniteStart, &result);
     return result;
   }
   result.history.push_back({0, result.initial, initial_cost, 0.0, true});

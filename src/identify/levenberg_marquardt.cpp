@@ -9,7 +9,7 @@
 #include <utility>
 
 #include "model/detail/chain_kernel.hpp"
-#include "identify/detail/problem_checks.hpp"
+#include "identify/detail/problem_setup.hpp"
 #include "identify/detail/residual_statistics.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/measure/robust_loss.hpp"
@@ -253,22 +253,12 @@ std::string CalibrationResult::briefReport() const {
 CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& data,
                             const std::vector<int>& parameters, const SolverOptions& options,
                             const Eigen::VectorXd& initial_error) {
-  options.validate();
-  const int n = parameterCount(model);
   CalibrationResult result;
-  result.parameters = parameters;
-  result.error = initial_error.size() == 0 ? Eigen::VectorXd::Zero(n) : initial_error;
-  if (result.error.size() != n) {
-    throw InputError("calibrate: the initial error vector has " +
-                     std::to_string(result.error.size()) + " entries, the model " +
-                     std::to_string(n) + " parameters");
-  }
-  const std::string invalid = detail::describeInvalid(model, data, parameters, result.error);
-  if (!invalid.empty()) {
-    result.status = SolverStatus::kInvalidProblem;
-    result.message = invalid;
+  if (!detail::startCalibration("calibrate", model, data, parameters, options, initial_error,
+                                &result)) {
     return result;
   }
+  const int n = parameterCount(model);
 
   // Every buffer of the iterations is allocated here: the loop below allocates nothing.
   const int poses = data.size();
@@ -285,8 +275,7 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
   equations.setError(result.error);
   double cost = equations.normalEquations(JtJ, Jtb, norms.data(), weighted.data());
   if (!std::isfinite(cost) || !JtJ.allFinite() || !Jtb.allFinite()) {
-    result.status = SolverStatus::kInvalidProblem;
-    result.message = "the model gives non-finite positions at the starting point";
+    detail::refuseProblem(detail::kNonFiniteStart, &result);
     return result;
   }
   const std::string deficiency = describeRankDeficiency(

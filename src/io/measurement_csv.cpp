@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/detail/csv_reader.hpp"
 #include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
@@ -146,105 +147,13 @@ using orientation_columns::rotationFromValues;
 // ---------------------------------------------------------------------------------------------
 // Lines and fields.
 
-std::string trim(const std::string& text) {
-  size_t begin = 0;
-  size_t end = text.size();
-  while (begin < end && (text[begin] == ' ' || text[begin] == '\t')) ++begin;
-  while (end > begin && (text[end - 1] == ' ' || text[end - 1] == '\t')) --end;
-  return text.substr(begin, end - begin);
-}
-
-std::string lowercase(std::string text) {
-  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return text;
-}
-
-/// Splits one CSV line at commas. A field may be double-quoted ("a, b"), with "" for a quote.
-/// `unclosed`, when given, is set when a quoted field runs to the end of the line.
-std::vector<std::string> splitFields(const std::string& line, bool* unclosed = nullptr) {
-  std::vector<std::string> fields;
-  std::string field;
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"' && trim(field).empty()) {
-      quoted = true;
-      field.clear();
-    } else if (c == ',') {
-      fields.push_back(trim(field));
-      field.clear();
-    } else {
-      field += c;
-    }
-  }
-  fields.push_back(trim(field));
-  if (unclosed != nullptr) *unclosed = quoted;
-  return fields;
-}
-
-/// The fields of a line of `source`; throws InputError when a quoted field is not closed.
-std::vector<std::string> splitFieldsOf(const std::string& source, int line_number,
-                                       const std::string& line) {
-  bool unclosed = false;
-  std::vector<std::string> fields = splitFields(line, &unclosed);
-  if (unclosed) {
-    throw InputError(source, line_number,
-                     "a quoted field is not closed: a '\"' opens a field that the line does not "
-                     "close; expected a closing '\"' (write \"\" for a quote inside a field)");
-  }
-  return fields;
-}
-
-/// A field as CSV: quoted when it holds a comma, a quote or surrounding blanks.
-std::string csvField(const std::string& text) {
-  if (text.find_first_of(",\"") == std::string::npos && trim(text) == text) return text;
-  std::string out = "\"";
-  for (const char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-/// A line of the file with its 1-based number.
-struct Line {
-  int number = 0;
-  std::string text;
-};
-
-/// Every line of the file, without a byte-order mark and line ends (LF or CRLF).
-std::vector<Line> allLines(const std::string& text) {
-  std::vector<Line> lines;
-  size_t start = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  int number = 0;
-  while (start <= text.size()) {
-    size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    ++number;
-    std::string line = text.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back({number, line});
-    if (end == text.size()) break;
-    start = end + 1;
-  }
-  return lines;
-}
-
-/// The lines that carry content: not blank, not `#` comments.
-std::vector<Line> contentLines(const std::vector<Line>& all) {
-  std::vector<Line> lines;
-  for (const Line& line : all) {
-    const std::string trimmed = trim(line.text);
-    if (!trimmed.empty() && trimmed[0] != '#') lines.push_back(line);
-  }
-  return lines;
-}
+using detail::allLines;
+using detail::contentLines;
+using detail::csvField;
+using detail::lowercase;
+using detail::splitFieldsOf;
+using detail::trim;
+using Line = detail::CsvLine;
 
 /// The value of a comment line `# orientation: <value>` (any letter case); nothing when the line
 /// is no such line.
@@ -290,22 +199,9 @@ std::vector<std::string> renamedHeader(const std::vector<std::string>& fields,
   return names;
 }
 
-std::string rowFieldCountMessage(size_t fields, size_t columns) {
-  return fmt::format("the row has {} fields, the header has {} columns", fields, columns);
-}
 
 // ---------------------------------------------------------------------------------------------
 // The reader.
-
-/// Positions stated in mm whose magnitudes all stay below this look like metres.
-constexpr double kSmallestPlausiblePosition_mm = 5.0;
-/// Positions stated in m with a magnitude above this look like millimetres.
-constexpr double kLargestPlausiblePosition_m = 50.0;
-/// Revolute joint values stated in deg whose magnitudes all stay below this (about 2 pi) look
-/// like radians.
-constexpr double kSmallestPlausibleJoint_deg = 6.3;
-/// Revolute joint values stated in rad with a magnitude above this (two turns) look like degrees.
-constexpr double kLargestPlausibleJoint_rad = 4.0 * kPi;
 
 /// What a column holds.
 enum class ColumnKind {
@@ -351,11 +247,11 @@ std::string display(const Column& column) {
 }
 
 /// Reads a CSV for one model; holds what the header said while the rows are read.
-class CsvParser {
+class CsvParser : detail::CsvMessages {
  public:
   CsvParser(std::string source, const KinematicModel& model, const CsvOptions& options,
             std::vector<InputWarning>* warnings)
-      : source_(std::move(source)), model_(model), options_(options), warnings_(warnings) {}
+      : CsvMessages(std::move(source), warnings), model_(model), options_(options) {}
 
   MeasurementSet parse(const std::string& text) {
     checkOptions();
@@ -380,14 +276,6 @@ class CsvParser {
   }
 
  private:
-  [[noreturn]] void fail(int line, const std::string& message) const {
-    throw InputError(source_, line, message);
-  }
-
-  void warn(int line, const std::string& message) const {
-    if (warnings_ != nullptr) warnings_->push_back({source_, line, message});
-  }
-
   static void checkSigmaOption(const std::string& what, double value, const char* unit) {
     if (std::isfinite(value) && value > 0.0) return;
     throw InputError(
@@ -445,26 +333,17 @@ class CsvParser {
   }
 
   std::string exampleHeader() const {
-    std::string header = "pose";
-    for (int j = 0; j < jointCount(model_); ++j) {
-      header += "," + model_.joints[static_cast<size_t>(j)].name + (revolute(j) ? "_deg" : "_mm");
-    }
-    return header + ",x_mm,y_mm,z_mm";
+    return "pose" + detail::jointHeaderColumns(model_) + ",x_mm,y_mm,z_mm";
   }
 
   std::string expectedColumns() const {
-    const int n = jointCount(model_);
-    std::string joints;
-    for (int j = 0; j < n; ++j) {
-      joints += (j > 0 ? ", " : "") + model_.joints[static_cast<size_t>(j)].name;
-    }
     return fmt::format(
         "expected pose, the joints {} (or q1..q{}) and x, y, z, each with a unit suffix "
         "(_deg or _rad for revolute joints, _mm or _m for prismatic joints and x, y, z); "
         "optional: an orientation (roll, pitch, yaw; qw, qx, qy, qz; r11..r33; rx, ry, rz with "
         "a stated convention), standard deviations (sigma_x, sigma_y, sigma_z or "
         "sigma_position; sigma_rx, sigma_ry, sigma_rz or sigma_orientation), instrument, target",
-        joints, n);
+        detail::jointNameList(model_), jointCount(model_));
   }
 
   /// What a header name without its unit suffix stands for; false when nothing.
@@ -474,23 +353,13 @@ class CsvParser {
       column->quantity = Quantity::kLength;
       return true;
     }
-    for (int j = 0; j < jointCount(model_); ++j) {
-      if (model_.joints[static_cast<size_t>(j)].name == name) {
-        column->kind = ColumnKind::kJoint;
-        column->joint = j;
-        column->quantity = revolute(j) ? Quantity::kAngle : Quantity::kLength;
-        return true;
-      }
-    }
-    if (name.size() >= 2 && name.size() <= 7 && name[0] == 'q' &&
-        name.find_first_not_of("0123456789", 1) == std::string::npos && name[1] != '0') {
-      const int index = std::stoi(name.substr(1)) - 1;
-      if (index < jointCount(model_)) {
-        column->kind = ColumnKind::kJoint;
-        column->joint = index;
-        column->quantity = revolute(index) ? Quantity::kAngle : Quantity::kLength;
-        return true;
-      }
+    int joint = detail::jointNamed(model_, name);
+    if (joint < 0) joint = detail::jointIndexOfQName(name, jointCount(model_));
+    if (joint >= 0) {
+      column->kind = ColumnKind::kJoint;
+      column->joint = joint;
+      column->quantity = revolute(joint) ? Quantity::kAngle : Quantity::kLength;
+      return true;
     }
     if (orientationName(name, &column->family, &column->component)) {
       column->kind = ColumnKind::kOrientation;
@@ -574,37 +443,12 @@ class CsvParser {
       }
       return column;
     }
-    const bool angle = column.quantity == Quantity::kAngle;
-    if (!unit.empty()) {
-      const bool known =
-          angle ? parseAngleUnit(unit).has_value() : parseLengthUnit(unit).has_value();
-      if (!known) {
-        fail(line, fmt::format("column {}: '{}' is not a unit for it; {}, so expected {}{} or {}{}",
-                               display(column), unit, quantityPhrase(column), base,
-                               angle ? "_deg" : "_mm", base, angle ? "_rad" : "_m"));
-      }
-    }
-    const std::optional<std::string> option =
-        angle ? (options_.angle ? std::optional<std::string>(unitName(*options_.angle))
-                                : std::nullopt)
-              : (options_.length ? std::optional<std::string>(unitName(*options_.length))
-                                 : std::nullopt);
-    if (!unit.empty() && option && *option != unit) {
-      fail(line, fmt::format("column {}: contradictory units: the header says {} but the {} "
-                             "unit given as an option is {} (--{}-unit {})",
-                             display(column), unit, angle ? "angle" : "length", *option,
-                             angle ? "angle" : "length", *option));
-    }
-    if (unit.empty() && !option) {
-      fail(line, fmt::format("column {} states no unit; name it {}{} or {}{}, or give the {} unit "
-                             "of columns without a suffix as an option (--{}-unit {})",
-                             display(column), base, angle ? "_deg" : "_mm", base,
-                             angle ? "_rad" : "_m", angle ? "angle" : "length",
-                             angle ? "angle" : "length", angle ? "deg|rad" : "mm|m"));
-    }
-    column.unit = unit.empty() ? *option : unit;
-    column.internal_per_unit = angle ? radiansPer(*parseAngleUnit(column.unit))
-                                     : millimetresPer(*parseLengthUnit(column.unit));
+    const detail::ColumnUnit settled = detail::settleColumnUnit(
+        {source_, line, display(column), base, unit, column.quantity == Quantity::kAngle,
+         quantityPhrase(column)},
+        CsvUnits{options_.angle, options_.length});
+    column.unit = settled.unit;
+    column.internal_per_unit = settled.internal_per_unit;
     return column;
   }
 
@@ -733,12 +577,7 @@ class CsvParser {
     }
     std::vector<std::string> missing;
     for (int j = 0; j < jointCount(model_); ++j) {
-      if (!hasColumn(ColumnKind::kJoint, j)) {
-        const std::string& name = model_.joints[static_cast<size_t>(j)].name;
-        missing.push_back(fmt::format("'{}' (joint {}: {}{} or q{}{})", name, j + 1, name,
-                                      revolute(j) ? "_deg/_rad" : "_mm/_m", j + 1,
-                                      revolute(j) ? "_deg/_rad" : "_mm/_m"));
-      }
+      if (!hasColumn(ColumnKind::kJoint, j)) missing.push_back(detail::missingJointColumn(model_, j));
     }
     for (const auto& [kind, name] : {std::pair{ColumnKind::kX, "x"}, std::pair{ColumnKind::kY, "y"},
                                      std::pair{ColumnKind::kZ, "z"}}) {
@@ -864,7 +703,7 @@ class CsvParser {
   Measurement parseRow(const Line& line) {
     const std::vector<std::string> fields = splitFieldsOf(source_, line.number, line.text);
     if (fields.size() != columns_.size()) {
-      fail(line.number, rowFieldCountMessage(fields.size(), columns_.size()));
+      fail(line.number, detail::rowFieldCountMessage(fields.size(), columns_.size()));
     }
     Measurement m;
     m.q = Eigen::VectorXd::Zero(jointCount(model_));
@@ -890,20 +729,11 @@ class CsvParser {
         m.target = resolveTarget(column, field, line.number);
         continue;
       }
-      double value = 0.0;
-      if (field.empty()) {
-        fail(line.number, fmt::format("column {} is empty; expected a number{}", display(column),
-                                      column.kind == ColumnKind::kOrientation
-                                          ? " (a file has an orientation on every row or on none)"
-                                          : ""));
-      }
-      if (!detail::parseDecimal(field, &value)) {
-        fail(line.number, fmt::format("column {}: '{}' is not a number", display(column), field));
-      }
-      if (!std::isfinite(value)) {
-        fail(line.number,
-             fmt::format("column {}: '{}' is not a finite number", display(column), field));
-      }
+      const double value = detail::readNumber(
+          source_, line.number, display(column), field,
+          column.kind == ColumnKind::kOrientation
+              ? " (a file has an orientation on every row or on none)"
+              : "");
       const bool sigma =
           column.kind == ColumnKind::kSigmaPosition || column.kind == ColumnKind::kSigmaOrientation;
       if (sigma && !(value > 0.0)) {
@@ -911,13 +741,10 @@ class CsvParser {
                                       "number greater than 0",
                                       display(column), field));
       }
-      const double internal = value * column.internal_per_unit;
-      if (!std::isfinite(internal)) {
-        fail(line.number, fmt::format("column {}: '{}' {} is not a finite {} in {}",
-                                      display(column), field, column.unit,
-                                      column.quantity == Quantity::kAngle ? "angle" : "length",
-                                      column.quantity == Quantity::kAngle ? "rad" : "mm"));
-      }
+      const double internal =
+          detail::toInternal(source_, line.number, display(column), field, value,
+                             {column.unit, column.internal_per_unit},
+                             column.quantity == Quantity::kAngle);
       switch (column.kind) {
         case ColumnKind::kJoint:
           noteMagnitude(column, value);
@@ -1006,63 +833,22 @@ class CsvParser {
   }
 
   void checkLimit(const Column& column, double value, double internal, int line) const {
-    const Joint& joint = model_.joints[static_cast<size_t>(column.joint)];
-    if (internal >= joint.lower && internal <= joint.upper) return;
-    const auto limit = [&](double bound) {
-      return std::abs(bound) >= 1e300 ? std::string(bound < 0 ? "-inf" : "inf")
-                                      : detail::formatInUnit(bound, column.internal_per_unit);
-    };
-    warn(line, fmt::format("joint {} = {} {} is beyond its limits [{}, {}] {}", joint.name,
-                           detail::formatDecimal(value), column.unit, limit(joint.lower),
-                           limit(joint.upper), column.unit));
+    const std::string beyond = detail::jointLimitWarning(
+        model_, column.joint, value, internal, {column.unit, column.internal_per_unit});
+    if (!beyond.empty()) warn(line, beyond);
   }
 
-  /// Largest magnitudes seen, per kind of column and unit, for the unit plausibility warnings
-  /// (joint and position columns).
+  /// Magnitudes of the position and revolute joint columns, for the unit plausibility warnings.
   void noteMagnitude(const Column& column, double value) {
-    const std::string key = (column.quantity == Quantity::kAngle ? "angle_"
-                             : column.kind == ColumnKind::kJoint ? "travel_"
-                                                                 : "position_") +
-                            column.unit;
-    double& largest = largest_magnitude_[key];
-    largest = std::max(largest, std::abs(value));
-  }
-
-  double largest(const std::string& key) const {
-    const auto found = largest_magnitude_.find(key);
-    return found == largest_magnitude_.end() ? -1.0 : found->second;
+    if (column.kind != ColumnKind::kJoint) {
+      magnitudes_.notePosition(column.unit, value);
+    } else if (column.quantity == Quantity::kAngle) {
+      magnitudes_.noteJointAngle(column.unit, value);
+    }
   }
 
   void warnAboutUnits(int header_line) const {
-    const double position_mm = largest("position_mm");
-    if (position_mm > 0.0 && position_mm < kSmallestPlausiblePosition_mm) {
-      warn(header_line,
-           fmt::format("every x, y, z value is below {} in magnitude although the columns say mm; "
-                       "were the positions measured in metres? (then name the columns x_m, y_m, "
-                       "z_m)",
-                       kSmallestPlausiblePosition_mm));
-    }
-    const double position_m = largest("position_m");
-    if (position_m > kLargestPlausiblePosition_m) {
-      warn(header_line,
-           fmt::format("x, y, z values reach {} although the columns say m; were the positions "
-                       "measured in millimetres? (then name the columns x_mm, y_mm, z_mm)",
-                       detail::formatDecimal(position_m)));
-    }
-    const double joint_deg = largest("angle_deg");
-    if (joint_deg > 0.0 && joint_deg < kSmallestPlausibleJoint_deg) {
-      warn(header_line,
-           fmt::format("every revolute joint value is below {} in magnitude although the columns "
-                       "say deg; were they written in radians? (then use the suffix _rad)",
-                       kSmallestPlausibleJoint_deg));
-    }
-    const double joint_rad = largest("angle_rad");
-    if (joint_rad > kLargestPlausibleJoint_rad) {
-      warn(header_line,
-           fmt::format("revolute joint values reach {} although the columns say rad (more than "
-                       "two turns); were they written in degrees? (then use the suffix _deg)",
-                       detail::formatDecimal(joint_rad)));
-    }
+    for (const std::string& warning : magnitudes_.warnings("measured")) warn(header_line, warning);
   }
 
   void warnAboutUnusedInstruments() const {
@@ -1078,17 +864,15 @@ class CsvParser {
   /// Joint values, target and instrument: what makes two rows the same measurement.
   using PoseKey = std::tuple<std::vector<double>, std::string, std::string>;
 
-  std::string source_;
   const KinematicModel& model_;
   CsvOptions options_;
-  std::vector<InputWarning>* warnings_;
   std::optional<OrientationConvention> stated_;      ///< by option or `# orientation:` line
   std::string stated_by_;                            ///< "stated on line 2", "given as an option"
   int stated_line_ = 0;                              ///< the `# orientation:` line, if any
   std::optional<OrientationConvention> convention_;  ///< of the orientation columns, if any
   std::vector<Column> columns_;
   std::map<PoseKey, int> pose_lines_;  ///< joint values, target, instrument -> first line
-  std::map<std::string, double> largest_magnitude_;
+  detail::UnitPlausibility magnitudes_;  ///< of the position and revolute joint columns
   std::set<std::string> instruments_seen_;
 };
 
@@ -1156,7 +940,7 @@ std::vector<std::string> parseTargetNames(const std::string& text, const std::st
         splitFieldsOf(source_name, lines[i].number, lines[i].text);
     if (fields.size() != header.size()) {
       throw InputError(source_name, lines[i].number,
-                       rowFieldCountMessage(fields.size(), header.size()));
+                       detail::rowFieldCountMessage(fields.size(), header.size()));
     }
     const std::string& name = fields[index];
     if (!name.empty() && std::find(targets.begin(), targets.end(), name) == targets.end()) {

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/detail/chain_rows.hpp"
 #include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
@@ -67,54 +68,8 @@ std::string elementarySuffix(Motion motion, Axis axis, bool has_joint) {
   return motion == Motion::kRotation ? "r" + axis_name : axis_name;
 }
 
-/// The transforms a DH-like row expands to, in the order they are applied.
-struct RowSlot {
-  Motion motion;
-  Axis axis;
-  const char* parameter;  ///< "theta", "d", "a", "alpha", "beta"
-};
-
-const std::vector<RowSlot>& rowSlots(RowConvention convention) {
-  using M = Motion;
-  static const std::vector<RowSlot> kDh = {{M::kRotation, Axis::kZ, "theta"},
-                                           {M::kTranslation, Axis::kZ, "d"},
-                                           {M::kTranslation, Axis::kX, "a"},
-                                           {M::kRotation, Axis::kX, "alpha"}};
-  static const std::vector<RowSlot> kMdh = {{M::kRotation, Axis::kX, "alpha"},
-                                            {M::kTranslation, Axis::kX, "a"},
-                                            {M::kRotation, Axis::kZ, "theta"},
-                                            {M::kTranslation, Axis::kZ, "d"}};
-  static const std::vector<RowSlot> kHayati = {{M::kRotation, Axis::kZ, "theta"},
-                                               {M::kTranslation, Axis::kX, "a"},
-                                               {M::kRotation, Axis::kX, "alpha"},
-                                               {M::kRotation, Axis::kY, "beta"}};
-  static const std::vector<RowSlot> kNone;
-  switch (convention) {
-    case RowConvention::kDenavitHartenberg:
-      return kDh;
-    case RowConvention::kModifiedDenavitHartenberg:
-      return kMdh;
-    case RowConvention::kHayati:
-      return kHayati;
-    case RowConvention::kElementary:
-      break;
-  }
-  return kNone;
-}
-
-const char* conventionKey(RowConvention convention) {
-  switch (convention) {
-    case RowConvention::kDenavitHartenberg:
-      return "dh";
-    case RowConvention::kModifiedDenavitHartenberg:
-      return "mdh";
-    case RowConvention::kHayati:
-      return "hayati";
-    case RowConvention::kElementary:
-      break;
-  }
-  return "row";
-}
+using detail::rowSlots;
+using detail::RowSlot;
 
 /// Parameter names of a convention's slots, in the order the file documents them.
 std::vector<std::string> slotNames(RowConvention convention) {
@@ -784,50 +739,6 @@ std::string valueText(Motion motion, double value) {
                                      : detail::formatDecimal(value);
 }
 
-/// The rows to write: the model's own when they cover the chain in order, else runs of
-/// transforms whose parameter names share a prefix ("tool" of "tool.x").
-std::vector<ChainRow> rowsToWrite(const KinematicModel& model) {
-  int next = 0;
-  bool usable = !model.rows.empty();
-  for (const ChainRow& row : model.rows) {
-    if (row.first != next || row.count <= 0) usable = false;
-    next += row.count;
-  }
-  if (usable && next == parameterCount(model)) return model.rows;
-  std::vector<ChainRow> rows;
-  for (int k = 0; k < parameterCount(model); ++k) {
-    const std::string& name = model.chain[static_cast<size_t>(k)].parameter_name;
-    const size_t dot = name.rfind('.');
-    const std::string prefix = dot == std::string::npos ? name : name.substr(0, dot);
-    if (rows.empty() || rows.back().name != prefix) {
-      rows.push_back({prefix, RowConvention::kElementary, k, 0});
-    }
-    ++rows.back().count;
-  }
-  return rows;
-}
-
-/// True when the row's transforms are exactly what its convention writes, so that writing it in
-/// that convention and reading it back gives the same transforms.
-bool matchesConvention(const KinematicModel& model, const ChainRow& row) {
-  const std::vector<RowSlot>& slots = rowSlots(row.convention);
-  if (slots.empty() || row.count != static_cast<int>(slots.size()) || row.name.empty()) {
-    return false;
-  }
-  int joints = 0;
-  for (size_t s = 0; s < slots.size(); ++s) {
-    const ElementaryTransform& t = model.chain[static_cast<size_t>(row.first) + s];
-    if (t.motion != slots[s].motion || t.axis != slots[s].axis) return false;
-    if (t.parameter_name != row.name + "." + slots[s].parameter) return false;
-    if (t.joint < 0) continue;
-    ++joints;
-    const std::string parameter = slots[s].parameter;
-    const bool revolute = model.joints[static_cast<size_t>(t.joint)].type == JointType::kRevolute;
-    if (parameter != (revolute ? "theta" : "d")) return false;
-  }
-  return joints <= 1;
-}
-
 void writeConventionRow(const KinematicModel& model, const ChainRow& row, std::string* out) {
   std::vector<std::string> items;
   const ElementaryTransform* driven = nullptr;
@@ -850,7 +761,7 @@ void writeConventionRow(const KinematicModel& model, const ChainRow& row, std::s
     }
   }
   if (driven != nullptr && driven->joint_sign < 0) items.emplace_back("sign: -1");
-  *out += fmt::format("  - {}: {{{}}}\n", conventionKey(row.convention), joinText(items));
+  *out += fmt::format("  - {}: {{{}}}\n", detail::rowConventionKey(row.convention), joinText(items));
 }
 
 void writeElementaryRow(const KinematicModel& model, const ChainRow& row, std::string* out) {
@@ -902,8 +813,8 @@ std::string modelToYaml(const KinematicModel& model) {
     out += "  - {" + item + "}\n";
   }
   out += "chain:\n";
-  for (const ChainRow& row : rowsToWrite(model)) {
-    if (row.convention != RowConvention::kElementary && matchesConvention(model, row)) {
+  for (const ChainRow& row : detail::chainRows(model)) {
+    if (row.convention != RowConvention::kElementary && detail::readsAsConvention(model, row)) {
       writeConventionRow(model, row, &out);
     } else {
       writeElementaryRow(model, row, &out);

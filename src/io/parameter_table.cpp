@@ -6,35 +6,13 @@
 #include <utility>
 #include <vector>
 
+#include "io/detail/chain_rows.hpp"
 #include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/model/units.hpp"
 
 namespace kincal {
 namespace {
-
-/// The rows to show: the model's own when they cover the chain in order, else runs of transforms
-/// whose parameter names share a prefix ("tool" of "tool.x").
-std::vector<ChainRow> tableRows(const KinematicModel& model) {
-  int next = 0;
-  bool usable = !model.rows.empty();
-  for (const ChainRow& row : model.rows) {
-    if (row.first != next || row.count <= 0) usable = false;
-    next += row.count;
-  }
-  if (usable && next == parameterCount(model)) return model.rows;
-  std::vector<ChainRow> rows;
-  for (int k = 0; k < parameterCount(model); ++k) {
-    const std::string& name = model.chain[static_cast<size_t>(k)].parameter_name;
-    const size_t dot = name.rfind('.');
-    const std::string prefix = dot == std::string::npos ? name : name.substr(0, dot);
-    if (rows.empty() || rows.back().name != prefix) {
-      rows.push_back({prefix, RowConvention::kElementary, k, 0});
-    }
-    ++rows.back().count;
-  }
-  return rows;
-}
 
 /// A parameter column: the name within its row ("theta", "x") and its unit.
 struct Column {
@@ -61,20 +39,6 @@ struct TableRow {
   std::string joint;
   std::string form;  ///< the row's transforms written out, "Rz(theta + q) Tz(d) Tx(a) Rx(alpha)"
 };
-
-const char* conventionName(RowConvention convention) {
-  switch (convention) {
-    case RowConvention::kDenavitHartenberg:
-      return "dh";
-    case RowConvention::kModifiedDenavitHartenberg:
-      return "mdh";
-    case RowConvention::kHayati:
-      return "hayati";
-    case RowConvention::kElementary:
-      break;
-  }
-  return "elementary";
-}
 
 const char* conventionTitle(RowConvention convention) {
   switch (convention) {
@@ -258,7 +222,7 @@ std::string csvTable(const KinematicModel& model, const std::vector<TableRow>& r
   for (size_t i = 0; i < header.size(); ++i) out += (i > 0 ? "," : "") + csvText(header[i]);
   out += "\n";
   for (const TableRow& row : rows) {
-    std::string line = csvText(row.row.name) + "," + conventionName(row.row.convention) + "," +
+    std::string line = csvText(row.row.name) + "," + detail::rowConventionKey(row.row.convention) + "," +
                        csvText(row.joint) + "," + csvText(row.form);
     for (const Column& column : columns) {
       const Cell* cell = findCell(row, column);
@@ -289,7 +253,7 @@ std::string parameterTable(const KinematicModel& model, const Eigen::VectorXd& e
                     error.size(), model.name, parameterCount(model)));
   }
   std::vector<TableRow> rows;
-  for (const ChainRow& row : tableRows(model)) rows.push_back(makeRow(model, row));
+  for (const ChainRow& row : detail::chainRows(model)) rows.push_back(makeRow(model, row));
   return format == TableFormat::kCsv ? csvTable(model, rows, error)
                                      : markdownTable(model, rows, error);
 }

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/detail/csv_reader.hpp"
 #include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/deploy/inverse_kinematics.hpp"
@@ -17,16 +18,6 @@
 
 namespace kincal {
 namespace {
-
-/// Revolute joint values stated in deg whose magnitudes all stay below this (about 2 pi) look
-/// like radians.
-constexpr double kSmallestPlausibleJoint_deg = 6.3;
-/// Revolute joint values stated in rad with a magnitude above this (two turns) look like degrees.
-constexpr double kLargestPlausibleJoint_rad = 4.0 * kPi;
-/// TCP positions stated in mm whose magnitudes all stay below this look like metres.
-constexpr double kSmallestPlausiblePosition_mm = 5.0;
-/// TCP positions stated in m with a magnitude above this look like millimetres.
-constexpr double kLargestPlausiblePosition_m = 50.0;
 
 /// What a column holds.
 enum class ColumnKind { kTarget, kJoint, kX, kY, kZ, kRoll, kPitch, kYaw };
@@ -41,95 +32,24 @@ struct Column {
   double internal_per_unit = 1.0;  ///< rad or mm per one file unit
 };
 
-std::string trim(const std::string& text) {
-  size_t begin = 0;
-  size_t end = text.size();
-  while (begin < end && (text[begin] == ' ' || text[begin] == '\t')) ++begin;
-  while (end > begin && (text[end - 1] == ' ' || text[end - 1] == '\t')) --end;
-  return text.substr(begin, end - begin);
-}
-
-/// Splits one CSV line at commas. A field may be double-quoted ("a, b"), with "" for a quote.
-std::vector<std::string> splitFields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"' && trim(field).empty()) {
-      quoted = true;
-      field.clear();
-    } else if (c == ',') {
-      fields.push_back(trim(field));
-      field.clear();
-    } else {
-      field += c;
-    }
-  }
-  fields.push_back(trim(field));
-  return fields;
-}
-
-/// A CSV field as written: quoted when it holds a comma, a quote or surrounding blanks.
-std::string csvField(const std::string& text) {
-  const bool plain = text.find_first_of(",\"\r\n") == std::string::npos && trim(text) == text;
-  if (plain) return text;
-  std::string quoted = "\"";
-  for (const char c : text) {
-    if (c == '"') quoted += '"';
-    quoted += c;
-  }
-  return quoted + "\"";
-}
-
-/// A line of the file with its 1-based number.
-struct Line {
-  int number = 0;
-  std::string text;
-};
-
-/// The lines that carry content: without a byte-order mark, line ends (LF or CRLF), blank lines
-/// and `#` comments.
-std::vector<Line> contentLines(const std::string& text) {
-  std::vector<Line> lines;
-  size_t start = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  int number = 0;
-  while (start <= text.size()) {
-    size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    ++number;
-    std::string line = text.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const std::string trimmed = trim(line);
-    if (!trimmed.empty() && trimmed[0] != '#') lines.push_back({number, line});
-    if (end == text.size()) break;
-    start = end + 1;
-  }
-  return lines;
-}
+using detail::contentLines;
+using detail::CsvLine;
+using detail::csvField;
+using detail::splitFields;
 
 bool isRevolute(const KinematicModel& model, int joint) {
   return model.joints[static_cast<size_t>(joint)].type == JointType::kRevolute;
 }
 
 /// Reads a program for one model; holds what the header said while the rows are read.
-class ProgramParser {
+class ProgramParser : detail::CsvMessages {
  public:
   ProgramParser(std::string source, const KinematicModel& model, const CsvUnits& units,
                 std::vector<InputWarning>* warnings)
-      : source_(std::move(source)), model_(model), units_(units), warnings_(warnings) {}
+      : CsvMessages(std::move(source), warnings), model_(model), units_(units) {}
 
   RobotProgram parse(const std::string& text) {
-    const std::vector<Line> lines = contentLines(text);
+    const std::vector<CsvLine> lines = contentLines(detail::allLines(text));
     if (lines.empty()) {
       fail(1, fmt::format("the file has no header line; expected a header such as '{}' (joint "
                           "targets) or 'target,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg' "
@@ -151,34 +71,14 @@ class ProgramParser {
   }
 
  private:
-  [[noreturn]] void fail(int line, const std::string& message) const {
-    throw InputError(source_, line, message);
-  }
-
-  void warn(int line, const std::string& message) const {
-    if (warnings_ != nullptr) warnings_->push_back({source_, line, message});
-  }
-
-  std::string exampleJointHeader() const {
-    std::string header = "target";
-    for (int j = 0; j < jointCount(model_); ++j) {
-      header += "," + model_.joints[static_cast<size_t>(j)].name +
-                (isRevolute(model_, j) ? "_deg" : "_mm");
-    }
-    return header;
-  }
+  std::string exampleJointHeader() const { return "target" + detail::jointHeaderColumns(model_); }
 
   std::string expectedColumns() const {
-    const int n = jointCount(model_);
-    std::string joints;
-    for (int j = 0; j < n; ++j) {
-      joints += (j > 0 ? ", " : "") + model_.joints[static_cast<size_t>(j)].name;
-    }
     return fmt::format(
         "expected target, the joints {} (or q1..q{}), and/or x, y, z with optional roll, pitch, "
         "yaw, each with a unit suffix (_deg or _rad for revolute joints and roll, pitch, yaw; _mm "
         "or _m for prismatic joints and x, y, z)",
-        joints, n);
+        detail::jointNameList(model_), jointCount(model_));
   }
 
   /// What a header name without its unit suffix stands for; false when nothing.
@@ -191,23 +91,12 @@ class ProgramParser {
       column->kind = found->second;
       return true;
     }
-    for (int j = 0; j < jointCount(model_); ++j) {
-      if (model_.joints[static_cast<size_t>(j)].name == name) {
-        column->kind = ColumnKind::kJoint;
-        column->joint = j;
-        return true;
-      }
-    }
-    if (name.size() >= 2 && name.size() <= 4 && name[0] == 'q' &&
-        name.find_first_not_of("0123456789", 1) == std::string::npos && name[1] != '0') {
-      const int index = std::stoi(name.substr(1)) - 1;
-      if (index < jointCount(model_)) {
-        column->kind = ColumnKind::kJoint;
-        column->joint = index;
-        return true;
-      }
-    }
-    return false;
+    int joint = detail::jointNamed(model_, name);
+    if (joint < 0) joint = detail::jointIndexOfQName(name, jointCount(model_));
+    if (joint < 0) return false;
+    column->kind = ColumnKind::kJoint;
+    column->joint = joint;
+    return true;
   }
 
   static bool isOrientation(ColumnKind kind) {
@@ -243,37 +132,10 @@ class ProgramParser {
     column.angle = (column.kind == ColumnKind::kJoint && isRevolute(model_, column.joint)) ||
                    isOrientation(column.kind);
     const std::string base = header.substr(0, header.size() - (unit.empty() ? 0 : unit.size() + 1));
-    if (!unit.empty()) {
-      const bool known =
-          column.angle ? parseAngleUnit(unit).has_value() : parseLengthUnit(unit).has_value();
-      if (!known) {
-        fail(line,
-             fmt::format("column '{}': '{}' is not a unit for it; {}, so expected {}{} or {}{}",
-                         header, unit, quantity(column), base, column.angle ? "_deg" : "_mm", base,
-                         column.angle ? "_rad" : "_m"));
-      }
-    }
-    const std::optional<std::string> option =
-        column.angle
-            ? (units_.angle ? std::optional<std::string>(unitName(*units_.angle)) : std::nullopt)
-            : (units_.length ? std::optional<std::string>(unitName(*units_.length)) : std::nullopt);
-    if (!unit.empty() && option && *option != unit) {
-      fail(line, fmt::format("column '{}': contradictory units: the header says {} but the {} "
-                             "unit given as an option is {} (--{}-unit {})",
-                             header, unit, column.angle ? "angle" : "length", *option,
-                             column.angle ? "angle" : "length", *option));
-    }
-    if (unit.empty() && !option) {
-      fail(line,
-           fmt::format("column '{}' states no unit; name it {}{} or {}{}, or give the {} unit "
-                       "of columns without a suffix as an option (--{}-unit {})",
-                       header, base, column.angle ? "_deg" : "_mm", base,
-                       column.angle ? "_rad" : "_m", column.angle ? "angle" : "length",
-                       column.angle ? "angle" : "length", column.angle ? "deg|rad" : "mm|m"));
-    }
-    column.unit = unit.empty() ? *option : unit;
-    column.internal_per_unit = column.angle ? radiansPer(*parseAngleUnit(column.unit))
-                                            : millimetresPer(*parseLengthUnit(column.unit));
+    const detail::ColumnUnit settled = detail::settleColumnUnit(
+        {source_, line, "'" + header + "'", base, unit, column.angle, quantity(column)}, units_);
+    column.unit = settled.unit;
+    column.internal_per_unit = settled.internal_per_unit;
     return column;
   }
 
@@ -307,7 +169,7 @@ class ProgramParser {
     return list;
   }
 
-  void parseHeader(const Line& line, RobotProgram* program) {
+  void parseHeader(const CsvLine& line, RobotProgram* program) {
     const std::vector<std::string> fields = splitFields(line.text);
     for (size_t i = 0; i < fields.size(); ++i) {
       if (fields[i].empty()) {
@@ -343,10 +205,7 @@ class ProgramParser {
       std::string list;
       for (int j = 0; j < n; ++j) {
         if (hasColumn(ColumnKind::kJoint, j)) continue;
-        const std::string& name = model_.joints[static_cast<size_t>(j)].name;
-        const char* suffixes = isRevolute(model_, j) ? "_deg/_rad" : "_mm/_m";
-        list += fmt::format("{}'{}' (joint {}: {}{} or q{}{})", list.empty() ? "" : ", ", name,
-                            j + 1, name, suffixes, j + 1, suffixes);
+        list += (list.empty() ? "" : ", ") + detail::missingJointColumn(model_, j);
       }
       fail(line.number,
            fmt::format("missing joint column{} {}; a program gives every joint of the model '{}' "
@@ -377,11 +236,10 @@ class ProgramParser {
     }
   }
 
-  ProgramTarget parseRow(const Line& line, int index, const RobotProgram& program) {
+  ProgramTarget parseRow(const CsvLine& line, int index, const RobotProgram& program) {
     const std::vector<std::string> fields = splitFields(line.text);
     if (fields.size() != columns_.size()) {
-      fail(line.number, fmt::format("the row has {} fields, the header has {} columns",
-                                    fields.size(), columns_.size()));
+      fail(line.number, detail::rowFieldCountMessage(fields.size(), columns_.size()));
     }
     ProgramTarget t;
     t.source_line = line.number;
@@ -395,35 +253,16 @@ class ProgramParser {
         if (!field.empty()) t.label = field;
         continue;
       }
-      double value = 0.0;
-      if (field.empty()) {
-        fail(line.number, fmt::format("column '{}' is empty; expected a number", column.header));
-      }
-      if (!detail::parseDecimal(field, &value)) {
-        fail(line.number, fmt::format("column '{}': '{}' is not a number", column.header, field));
-      }
-      if (!std::isfinite(value)) {
-        fail(line.number,
-             fmt::format("column '{}': '{}' is not a finite number", column.header, field));
-      }
-      const double internal = value * column.internal_per_unit;
-      if (!std::isfinite(internal)) {
-        fail(line.number, fmt::format("column '{}': '{}' {} is not a finite {} in {}",
-                                      column.header, field, column.unit,
-                                      column.angle ? "angle" : "length",
-                                      column.angle ? "rad" : "mm"));
-      }
-      if (isPosition(column.kind)) {
-        double& largest = largest_position_[column.unit];
-        largest = std::max(largest, std::abs(value));
-      }
+      const std::string shown = "'" + column.header + "'";
+      const double value = detail::readNumber(source_, line.number, shown, field);
+      const double internal = detail::toInternal(source_, line.number, shown, field, value,
+                                                 {column.unit, column.internal_per_unit},
+                                                 column.angle);
+      if (isPosition(column.kind)) magnitudes_.notePosition(column.unit, value);
       switch (column.kind) {
         case ColumnKind::kJoint:
           t.q[column.joint] = internal;
-          if (column.angle) {
-            double& largest = largest_joint_[column.unit];
-            largest = std::max(largest, std::abs(value));
-          }
+          if (column.angle) magnitudes_.noteJointAngle(column.unit, value);
           checkLimit(column, value, internal, line.number, program.cartesian());
           break;
         case ColumnKind::kX:
@@ -454,65 +293,20 @@ class ProgramParser {
   }
 
   void checkLimit(const Column& column, double value, double internal, int line, bool seed) const {
-    const Joint& joint = model_.joints[static_cast<size_t>(column.joint)];
-    if (internal >= joint.lower && internal <= joint.upper) return;
-    const auto limit = [&](double bound) {
-      return std::abs(bound) >= 1e300 ? std::string(bound < 0 ? "-inf" : "inf")
-                                      : detail::formatInUnit(bound, column.internal_per_unit);
-    };
-    warn(line, fmt::format("{}joint {} = {} {} is beyond its limits [{}, {}] {}",
-                           seed ? "seed: " : "", joint.name, detail::formatDecimal(value),
-                           column.unit, limit(joint.lower), limit(joint.upper), column.unit));
+    const std::string beyond = detail::jointLimitWarning(
+        model_, column.joint, value, internal, {column.unit, column.internal_per_unit});
+    if (!beyond.empty()) warn(line, (seed ? "seed: " : "") + beyond);
   }
 
   void warnAboutUnits(int header_line) const {
-    const auto largest = [&](const char* unit) {
-      const auto found = largest_joint_.find(unit);
-      return found == largest_joint_.end() ? -1.0 : found->second;
-    };
-    const auto largest_position = [&](const char* unit) {
-      const auto found = largest_position_.find(unit);
-      return found == largest_position_.end() ? -1.0 : found->second;
-    };
-    const double position_mm = largest_position("mm");
-    if (position_mm > 0.0 && position_mm < kSmallestPlausiblePosition_mm) {
-      warn(header_line,
-           fmt::format("every x, y, z value is below {} in magnitude although the columns say mm; "
-                       "were the positions written in metres? (then name the columns x_m, y_m, "
-                       "z_m)",
-                       kSmallestPlausiblePosition_mm));
-    }
-    const double position_m = largest_position("m");
-    if (position_m > kLargestPlausiblePosition_m) {
-      warn(header_line,
-           fmt::format("x, y, z values reach {} although the columns say m; were the positions "
-                       "written in millimetres? (then name the columns x_mm, y_mm, z_mm)",
-                       detail::formatDecimal(position_m)));
-    }
-    const double deg = largest("deg");
-    if (deg > 0.0 && deg < kSmallestPlausibleJoint_deg) {
-      warn(header_line,
-           fmt::format("every revolute joint value is below {} in magnitude although the columns "
-                       "say deg; were they written in radians? (then use the suffix _rad)",
-                       kSmallestPlausibleJoint_deg));
-    }
-    const double rad = largest("rad");
-    if (rad > kLargestPlausibleJoint_rad) {
-      warn(header_line,
-           fmt::format("revolute joint values reach {} although the columns say rad (more than "
-                       "two turns); were they written in degrees? (then use the suffix _deg)",
-                       detail::formatDecimal(rad)));
-    }
+    for (const std::string& warning : magnitudes_.warnings("written")) warn(header_line, warning);
   }
 
-  std::string source_;
   const KinematicModel& model_;
   CsvUnits units_;
-  std::vector<InputWarning>* warnings_;
   std::vector<Column> columns_;
   std::map<std::string, int> labels_;            ///< target label -> first line with it
-  std::map<std::string, double> largest_joint_;  ///< largest revolute joint magnitude per unit
-  std::map<std::string, double> largest_position_;  ///< largest x, y, z magnitude per unit
+  detail::UnitPlausibility magnitudes_;  ///< of the position and revolute joint columns
 };
 
 /// The unit each joint is written in: the program's, else the options', else deg / mm.

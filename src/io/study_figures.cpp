@@ -91,257 +91,316 @@ Figure planningComparisonFigure(const PlanningComparisonResult& result) {
   return f;
 }
 
+namespace {
+
+// The colours of the study's figures.
+const char* const kBlue = "#1f77b4";
+const char* const kRed = "#d62728";
+const char* const kGreen = "#2ca02c";
+const char* const kGrey = "#7f7f7f";
+const char* const kOrange = "#ff7f0e";
+const char* const kPurple = "#9467bd";
+
+// "irb140-paper, seed 1, 30 poses, noise uniform [0, 1] mm": the subtitle of Figs. 2, 4 and 5.
+std::string studySetup(const StudyResult& r) {
+  return r.model_name + ", seed " + std::to_string(r.options.seed) + ", " +
+         std::to_string(r.measurements.size()) + " poses, noise " + shortNoise(r.options.noise);
+}
+
+// True when the noise has a mean, so that the figures add the curves with it removed.
+bool hasNoiseOffset(const StudyResult& r) { return r.noise_mean_mm != 0.0; }
+
+// An infinite k (a singular value exactly zero, or so small that k exceeds 1e20, far beyond the
+// 1/eps = 4.5e15 that double precision resolves) is drawn at the top edge.
+constexpr double kResolvableCondition = 1e20;
+
+// Fig. 2's curve: k(J) before each elimination step, labelled with the parameter removed next,
+// and k(J) of the identifiable set.
+FigureSeries conditionCurve(const StudyResult& r) {
+  FigureSeries k;
+  k.name = "k(J) of the parameters still in the model";
+  k.color = kBlue;
+  k.point_type = 7;
+  for (const EliminationStep& step : r.identifiability.steps) {
+    k.x.push_back(step.parameters_before);
+    k.y.push_back(step.condition_before);
+    k.labels.push_back(step.name);
+  }
+  k.x.push_back(static_cast<double>(r.identifiability.identifiable.size()));
+  k.y.push_back(r.identifiability.condition_final);
+  k.labels.push_back("k = " + general(r.identifiability.condition_final));
+  return k;
+}
+
+// The points of `k` whose condition number is infinite, moved to `drawn_at` (in `k` too, which
+// keeps the line continuous), as a series of their own.
+FigureSeries infiniteConditions(FigureSeries* k, double drawn_at) {
+  FigureSeries infinite;
+  infinite.name = "k(J) infinite (S_r = 0 to rounding), drawn at the top";
+  infinite.style = SeriesStyle::kPoints;
+  infinite.color = kPurple;
+  infinite.point_type = 9;
+  for (size_t i = 0; i < k->y.size(); ++i) {
+    if (k->y[i] < kResolvableCondition) continue;
+    infinite.x.push_back(k->x[i]);
+    infinite.y.push_back(drawn_at);
+    infinite.labels.push_back(k->labels[i]);
+    k->y[i] = drawn_at;
+  }
+  return infinite;
+}
+
+// Fig. 2's y range: from a decade below the threshold or the final k to two decades above the
+// largest finite k.
+void setConditionRange(const StudyResult& r, const FigureSeries& k, Figure* f) {
+  const double threshold = r.options.identifiability.condition_threshold;
+  const double final_k = r.identifiability.condition_final;
+  double largest = threshold;
+  for (double y : k.y) {
+    if (y < kResolvableCondition) largest = std::max(largest, y);
+  }
+  const double bottom = final_k >= 1.0 && final_k < kResolvableCondition ? final_k : largest;
+  f->y.min = std::pow(10.0, std::floor(std::log10(std::min(threshold, bottom))) - 1.0);
+  f->y.max = std::pow(10.0, std::ceil(std::log10(largest)) + 2.0);
+}
+
+Figure conditionNumberFigure(const StudyResult& r) {
+  Figure f;
+  f.title = "Fig. 2: condition number of the scaled Jacobian during parameter elimination";
+  f.subtitle = studySetup(r) + "; label: the parameter removed next";
+  f.x.label = "number of parameters in the model";
+  f.y.label = "condition number k(J) = S_1 / S_r (column-scaled)";
+  f.y.log_scale = true;
+  f.legend = "right center";
+  FigureSeries k = conditionCurve(r);
+  setConditionRange(r, k, &f);
+  const FigureSeries infinite = infiniteConditions(&k, f.y.max.value() / 10.0);
+  const double lo = k.x.back() - 0.5, hi = k.x.front() + 0.5;
+  f.x.min = lo;
+  f.x.max = hi;
+  f.x.tick_step = hi - lo <= 21 ? 1.0 : hi - lo <= 50 ? 2.0 : 5.0;
+  f.series.push_back(k);
+  if (!infinite.x.empty()) f.series.push_back(infinite);
+  const double threshold_k = r.options.identifiability.condition_threshold;
+  FigureSeries threshold;
+  threshold.name = "threshold " + general(threshold_k);
+  threshold.style = SeriesStyle::kLines;
+  threshold.color = kRed;
+  threshold.dashed = true;
+  threshold.x = {lo, hi};
+  threshold.y = {threshold_k, threshold_k};
+  f.series.push_back(threshold);
+  return f;
+}
+
+// One curve of Fig. 3: mean and std over trials of `member` against the number of points.
+FigureSeries sweepCurve(const StudyResult& r, const std::string& name, const char* color,
+                        bool dashed, double dx, int point_type, OverTrials SweepRow::*member) {
+  FigureSeries s;
+  s.name = name;
+  s.color = color;
+  s.dashed = dashed;
+  s.point_type = point_type;
+  s.style = SeriesStyle::kErrorLines;
+  s.x_shift = dx;
+  for (const SweepRow& row : r.sweep) {
+    s.x.push_back(row.points);
+    s.y.push_back((row.*member).mean);
+    s.y_error.push_back((row.*member).std);
+  }
+  return s;
+}
+
+Figure accuracyVsPointsFigure(const StudyResult& r) {
+  Figure f;
+  f.title = "Fig. 3: position error after calibration against the number of measurement points";
+  f.subtitle = r.model_name + ", " + std::to_string(r.options.trials) +
+               " trials per count, noise " + shortNoise(r.options.noise) +
+               "; error bars: std over trials; true robot: " +
+               std::to_string(r.options.validation_poses) + " validation poses";
+  f.x.label = "number of measurement points";
+  f.y.label = "position error (mm)";
+  f.x.tick_step = 10.0;
+  f.x.min = r.sweep.front().points - 5.0;
+  f.x.max = r.sweep.back().points + 5.0;
+  f.y.min = 0.0;
+  f.series.push_back(sweepCurve(r, "max, against the true robot", kRed, false, 0.4, 9,
+                                &SweepRow::validation_max_mm));
+  f.series.push_back(sweepCurve(r, "mean, against the true robot", kBlue, false, 0.4, 7,
+                                &SweepRow::validation_mean_mm));
+  if (hasNoiseOffset(r)) {
+    f.series.push_back(sweepCurve(r, "mean, against the true robot, noise-mean offset removed",
+                                  kGrey, false, 0.0, 5,
+                                  &SweepRow::validation_offset_removed_mean_mm));
+  }
+  f.series.push_back(sweepCurve(r, "max, against the measurements (fit residual)", kOrange, true,
+                                -0.4, 8, &SweepRow::fit_max_mm));
+  f.series.push_back(sweepCurve(r, "mean, against the measurements (fit residual)", kGreen, true,
+                                -0.4, 4, &SweepRow::fit_mean_mm));
+  f.y.max = headroom(f, 1.5);
+  return f;
+}
+
+// The largest of the values (0 for none).
+double largestOf(const std::vector<double>& values) {
+  double largest = 0.0;
+  for (double v : values) largest = std::max(largest, v);
+  return largest;
+}
+
+Figure tcpDeviationFigure(const StudyResult& r) {
+  Figure f;
+  f.title = "Fig. 4: TCP deviation at each measurement point after calibration";
+  f.subtitle = studySetup(r) + ", " + std::to_string(r.identifiability.identifiable.size()) +
+               " parameters identified";
+  f.x.label = "measurement point";
+  f.y.label = "TCP position deviation (mm)";
+  f.x.min = 0.0;
+  f.x.max = static_cast<double>(r.points.size()) + 1.0;
+  f.y.min = 0.0;
+  f.x.tick_step = r.points.size() > 40 ? 10.0 : 2.0;
+  FigureSeries measured, truth, removed;
+  measured.style = SeriesStyle::kBoxes;
+  measured.color = kBlue;
+  measured.line_width = 1.0;
+  truth.color = kRed;
+  truth.point_type = 7;
+  removed.color = kGrey;
+  removed.dashed = true;
+  removed.point_type = 6;
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    const double x = static_cast<double>(i + 1);
+    for (FigureSeries* s : {&measured, &truth, &removed}) s->x.push_back(x);
+    measured.y.push_back(r.points[i].vs_measured_mm);
+    truth.y.push_back(r.points[i].vs_true_mm);
+    removed.y.push_back(r.points[i].vs_true_offset_removed_mm);
+  }
+  measured.name =
+      "against the measurements (max " + fixed(r.calibration.final.max_mm, 2) + " mm)";
+  truth.name = "against the true robot (max " + fixed(largestOf(truth.y), 2) + " mm)";
+  removed.name = "against the true robot, noise-mean offset removed (max " +
+                 fixed(largestOf(removed.y), 2) + " mm)";
+  f.series.push_back(measured);
+  f.series.push_back(truth);
+  if (hasNoiseOffset(r)) f.series.push_back(removed);
+  f.y.max = headroom(f, 1.45);
+  return f;
+}
+
+// One curve of Fig. 5: `value` of each iteration's errors.
+template <typename Value>
+FigureSeries iterationCurve(const StudyResult& r, const std::string& name, const char* color,
+                            bool dashed, int point_type, Value value) {
+  FigureSeries s;
+  s.name = name;
+  s.color = color;
+  s.dashed = dashed;
+  s.point_type = point_type;
+  for (const IterationErrors& e : r.iterations) {
+    s.x.push_back(e.iteration);
+    s.y.push_back(value(e));
+  }
+  return s;
+}
+
+// A log y range with room above the curves for the legend: 0.6 decades over the largest value,
+// down to the decade below the smallest.
+void setIterationRange(Figure* f) {
+  double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
+  for (const FigureSeries& s : f->series) {
+    for (double y : s.y) {
+      if (!(y > 0.0) || !std::isfinite(y)) continue;
+      largest = std::max(largest, y);
+      smallest = std::min(smallest, y);
+    }
+  }
+  if (largest > 0.0) {
+    f->y.max = std::pow(10.0, std::log10(largest) + 0.6);
+    f->y.min = std::pow(10.0, std::floor(std::log10(smallest)));
+  }
+}
+
+Figure iterationsFigure(const StudyResult& r) {
+  Figure f;
+  f.title = "Fig. 5: position error at each Levenberg-Marquardt iteration";
+  f.subtitle = studySetup(r) + "; a rejected step repeats the previous values";
+  f.x.label = "iteration (0: the nominal model)";
+  f.y.label = "position error (mm)";
+  f.y.log_scale = true;
+  f.x.min = -0.5;
+  f.x.max = r.iterations.empty() ? 1.0 : r.iterations.back().iteration + 0.5;
+  f.x.tick_step = f.x.max.value() <= 20 ? 1.0 : 5.0;
+  f.series.push_back(iterationCurve(r, "max, against the measurements", kRed, false, 9,
+                                    [](const IterationErrors& e) { return e.vs_measured.max_mm; }));
+  f.series.push_back(iterationCurve(r, "mean, against the measurements", kBlue, false, 7,
+                                    [](const IterationErrors& e) { return e.vs_measured.mean_mm; }));
+  f.series.push_back(iterationCurve(r, "std, against the measurements", kGreen, false, 5,
+                                    [](const IterationErrors& e) { return e.vs_measured.std_mm; }));
+  f.series.push_back(iterationCurve(r, "mean, against the true robot (validation poses)", kPurple,
+                                    true, 6,
+                                    [](const IterationErrors& e) { return e.validation.mean_mm; }));
+  if (hasNoiseOffset(r)) {
+    f.series.push_back(iterationCurve(
+        r, "mean, against the true robot, noise-mean offset removed", kGrey, true, 4,
+        [](const IterationErrors& e) { return e.validation_offset_removed.mean_mm; }));
+  }
+  setIterationRange(&f);
+  return f;
+}
+
+// Fig. 6's mark at the fewest planned poses as accurate as the reference number of random ones.
+void addMatchingMark(const PlanningComparisonResult& p, Figure* f) {
+  const int matching = p.plannedPosesMatching(kStudyReferenceRandomPoses);
+  for (const PlanningComparisonRow& row : p.rows) {
+    if (row.poses != matching) continue;
+    FigureSeries mark;
+    mark.name = "fewest planned poses as accurate as " +
+                std::to_string(kStudyReferenceRandomPoses) + " random: " +
+                std::to_string(matching);
+    mark.style = SeriesStyle::kPoints;
+    mark.color = kGreen;
+    mark.point_type = 6;
+    mark.x = {static_cast<double>(row.poses)};
+    mark.y = {row.planned_mean_mm};
+    f->series.push_back(mark);
+  }
+}
+
+Figure plannedVsRandomFigure(const StudyResult& r) {
+  const PlanningComparisonResult& p = *r.planning;
+  Figure f = planningComparisonFigure(p);
+  f.title = "Fig. 6: position error after calibration against the number of poses, random and "
+            "planned";
+  f.subtitle = r.model_name + ", " + std::to_string(p.trials) + " trials, " +
+               std::to_string(r.options.planning.candidates) + " candidates, criterion " +
+               p.criterion + ", noise " + shortNoise(centeredNoise(r.options.noise)) +
+               "; error bars: std over trials";
+  f.x.label = "number of measured poses";
+  f.y.label = "mean position error against the true robot (mm)";
+  const double lo = p.rows.front().poses, hi = p.rows.back().poses;
+  const double margin = std::max(1.0, 0.04 * (hi - lo));
+  f.x.min = lo - margin;
+  f.x.max = hi + margin;
+  f.x.tick_step = hi - lo <= 25 ? 2.0 : hi - lo <= 60 ? 5.0 : 10.0;
+  addMatchingMark(p, &f);
+  // A linear axis from 0, as in Fig. 3: the curves span less than a decade.
+  f.y.log_scale = false;
+  f.y.min = 0.0;
+  f.y.max = headroom(f, 1.5);
+  return f;
+}
+
+}  // namespace
+
 std::vector<StudyFigure> studyFigures(const StudyResult& r) {
   std::vector<StudyFigure> figures;
-  const std::string model = r.model_name;
-  const std::string setup = model + ", seed " + std::to_string(r.options.seed) + ", " +
-                            std::to_string(r.measurements.size()) + " poses, noise " +
-                            shortNoise(r.options.noise);
-  const std::string blue = "#1f77b4", red = "#d62728", green = "#2ca02c", grey = "#7f7f7f",
-                    orange = "#ff7f0e", purple = "#9467bd";
-  const bool offset = r.noise_mean_mm != 0.0;
-
-  {  // Fig. 2
-    Figure f;
-    f.title = "Fig. 2: condition number of the scaled Jacobian during parameter elimination";
-    f.subtitle = setup + "; label: the parameter removed next";
-    f.x.label = "number of parameters in the model";
-    f.y.label = "condition number k(J) = S_1 / S_r (column-scaled)";
-    f.y.log_scale = true;
-    f.legend = "right center";
-    FigureSeries k;
-    k.name = "k(J) of the parameters still in the model";
-    k.color = blue;
-    k.point_type = 7;
-    for (const EliminationStep& step : r.identifiability.steps) {
-      k.x.push_back(step.parameters_before);
-      k.y.push_back(step.condition_before);
-      k.labels.push_back(step.name);
-    }
-    k.x.push_back(static_cast<double>(r.identifiability.identifiable.size()));
-    k.y.push_back(r.identifiability.condition_final);
-    k.labels.push_back("k = " + general(r.identifiability.condition_final));
-    // An infinite k (a singular value exactly zero, or so small that k exceeds 1e20, far beyond
-    // the 1/eps = 4.5e15 that double precision resolves) is drawn at the top edge.
-    constexpr double kResolvable = 1e20;
-    double largest = r.options.identifiability.condition_threshold;
-    for (double y : k.y) {
-      if (y < kResolvable) largest = std::max(largest, y);
-    }
-    const double top = std::pow(10.0, std::ceil(std::log10(largest)) + 2.0);
-    FigureSeries infinite;
-    infinite.name = "k(J) infinite (S_r = 0 to rounding), drawn at the top";
-    infinite.style = SeriesStyle::kPoints;
-    infinite.color = purple;
-    infinite.point_type = 9;
-    for (size_t i = 0; i < k.y.size(); ++i) {
-      if (k.y[i] < kResolvable) continue;
-      infinite.x.push_back(k.x[i]);
-      infinite.y.push_back(top / 10.0);
-      infinite.labels.push_back(k.labels[i]);
-      k.y[i] = top / 10.0;  // keeps the line continuous
-    }
-    f.y.min = std::pow(
-        10.0, std::floor(std::log10(std::min(r.options.identifiability.condition_threshold,
-                                             r.identifiability.condition_final >= 1.0 &&
-                                                     r.identifiability.condition_final < kResolvable
-                                                 ? r.identifiability.condition_final
-                                                 : largest))) -
-                  1.0);
-    f.y.max = top;
-    const double lo = k.x.back() - 0.5, hi = k.x.front() + 0.5;
-    f.x.min = lo;
-    f.x.max = hi;
-    f.x.tick_step = hi - lo <= 21 ? 1.0 : hi - lo <= 50 ? 2.0 : 5.0;
-    f.series.push_back(k);
-    if (!infinite.x.empty()) f.series.push_back(infinite);
-    FigureSeries threshold;
-    threshold.name = "threshold " + general(r.options.identifiability.condition_threshold);
-    threshold.style = SeriesStyle::kLines;
-    threshold.color = red;
-    threshold.dashed = true;
-    threshold.x = {lo, hi};
-    threshold.y = {r.options.identifiability.condition_threshold,
-                   r.options.identifiability.condition_threshold};
-    f.series.push_back(threshold);
-    figures.push_back({"fig2_condition_number", f});
-  }
-
-  if (!r.sweep.empty()) {  // Fig. 3
-    Figure f;
-    f.title = "Fig. 3: position error after calibration against the number of measurement points";
-    f.subtitle = model + ", " + std::to_string(r.options.trials) + " trials per count, noise " +
-                 shortNoise(r.options.noise) + "; error bars: std over trials; true robot: " +
-                 std::to_string(r.options.validation_poses) + " validation poses";
-    f.x.label = "number of measurement points";
-    f.y.label = "position error (mm)";
-    f.x.tick_step = 10.0;
-    f.x.min = r.sweep.front().points - 5.0;
-    f.x.max = r.sweep.back().points + 5.0;
-    f.y.min = 0.0;
-    auto series = [&](const std::string& name, const std::string& color, bool dashed, double dx,
-                      int point_type, OverTrials SweepRow::*member) {
-      FigureSeries s;
-      s.name = name;
-      s.color = color;
-      s.dashed = dashed;
-      s.point_type = point_type;
-      s.style = SeriesStyle::kErrorLines;
-      s.x_shift = dx;
-      for (const SweepRow& row : r.sweep) {
-        s.x.push_back(row.points);
-        s.y.push_back((row.*member).mean);
-        s.y_error.push_back((row.*member).std);
-      }
-      return s;
-    };
-    f.series.push_back(
-        series("max, against the true robot", red, false, 0.4, 9, &SweepRow::validation_max_mm));
-    f.series.push_back(
-        series("mean, against the true robot", blue, false, 0.4, 7, &SweepRow::validation_mean_mm));
-    if (offset) {
-      f.series.push_back(series("mean, against the true robot, noise-mean offset removed", grey,
-                                false, 0.0, 5, &SweepRow::validation_offset_removed_mean_mm));
-    }
-    f.series.push_back(series("max, against the measurements (fit residual)", orange, true, -0.4, 8,
-                              &SweepRow::fit_max_mm));
-    f.series.push_back(series("mean, against the measurements (fit residual)", green, true, -0.4, 4,
-                              &SweepRow::fit_mean_mm));
-    f.y.max = headroom(f, 1.5);
-    figures.push_back({"fig3_accuracy_vs_points", f});
-  }
-
-  {  // Fig. 4
-    Figure f;
-    f.title = "Fig. 4: TCP deviation at each measurement point after calibration";
-    f.subtitle = setup + ", " + std::to_string(r.identifiability.identifiable.size()) +
-                 " parameters identified";
-    f.x.label = "measurement point";
-    f.y.label = "TCP position deviation (mm)";
-    f.x.min = 0.0;
-    f.x.max = static_cast<double>(r.points.size()) + 1.0;
-    f.y.min = 0.0;
-    f.x.tick_step = r.points.size() > 40 ? 10.0 : 2.0;
-    FigureSeries measured, truth, removed;
-    measured.style = SeriesStyle::kBoxes;
-    measured.color = blue;
-    measured.line_width = 1.0;
-    truth.color = red;
-    truth.point_type = 7;
-    removed.color = grey;
-    removed.dashed = true;
-    removed.point_type = 6;
-    double truth_max = 0.0, removed_max = 0.0;
-    for (size_t i = 0; i < r.points.size(); ++i) {
-      const double x = static_cast<double>(i + 1);
-      measured.x.push_back(x);
-      measured.y.push_back(r.points[i].vs_measured_mm);
-      truth.x.push_back(x);
-      truth.y.push_back(r.points[i].vs_true_mm);
-      truth_max = std::max(truth_max, r.points[i].vs_true_mm);
-      removed.x.push_back(x);
-      removed.y.push_back(r.points[i].vs_true_offset_removed_mm);
-      removed_max = std::max(removed_max, r.points[i].vs_true_offset_removed_mm);
-    }
-    measured.name =
-        "against the measurements (max " + fixed(r.calibration.final.max_mm, 2) + " mm)";
-    truth.name = "against the true robot (max " + fixed(truth_max, 2) + " mm)";
-    removed.name =
-        "against the true robot, noise-mean offset removed (max " + fixed(removed_max, 2) + " mm)";
-    f.series.push_back(measured);
-    f.series.push_back(truth);
-    if (offset) f.series.push_back(removed);
-    f.y.max = headroom(f, 1.45);
-    figures.push_back({"fig4_tcp_deviation", f});
-  }
-
-  if (!r.iterations.empty()) {  // Fig. 5 (absent when the solver could not start)
-    Figure f;
-    f.title = "Fig. 5: position error at each Levenberg-Marquardt iteration";
-    f.subtitle = setup + "; a rejected step repeats the previous values";
-    f.x.label = "iteration (0: the nominal model)";
-    f.y.label = "position error (mm)";
-    f.y.log_scale = true;
-    f.x.min = -0.5;
-    f.x.max = r.iterations.empty() ? 1.0 : r.iterations.back().iteration + 0.5;
-    f.x.tick_step = f.x.max.value() <= 20 ? 1.0 : 5.0;
-    auto series = [&](const std::string& name, const std::string& color, bool dashed, int pt,
-                      auto value) {
-      FigureSeries s;
-      s.name = name;
-      s.color = color;
-      s.dashed = dashed;
-      s.point_type = pt;
-      for (const IterationErrors& e : r.iterations) {
-        s.x.push_back(e.iteration);
-        s.y.push_back(value(e));
-      }
-      return s;
-    };
-    f.series.push_back(series("max, against the measurements", red, false, 9,
-                              [](const IterationErrors& e) { return e.vs_measured.max_mm; }));
-    f.series.push_back(series("mean, against the measurements", blue, false, 7,
-                              [](const IterationErrors& e) { return e.vs_measured.mean_mm; }));
-    f.series.push_back(series("std, against the measurements", green, false, 5,
-                              [](const IterationErrors& e) { return e.vs_measured.std_mm; }));
-    f.series.push_back(series("mean, against the true robot (validation poses)", purple, true, 6,
-                              [](const IterationErrors& e) { return e.validation.mean_mm; }));
-    if (offset) {
-      f.series.push_back(
-          series("mean, against the true robot, noise-mean offset removed", grey, true, 4,
-                 [](const IterationErrors& e) { return e.validation_offset_removed.mean_mm; }));
-    }
-    // Room above the curves for the legend: 0.6 decades over the largest value.
-    double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
-    for (const FigureSeries& s : f.series) {
-      for (double y : s.y) {
-        if (!(y > 0.0) || !std::isfinite(y)) continue;
-        largest = std::max(largest, y);
-        smallest = std::min(smallest, y);
-      }
-    }
-    if (largest > 0.0) {
-      f.y.max = std::pow(10.0, std::log10(largest) + 0.6);
-      f.y.min = std::pow(10.0, std::floor(std::log10(smallest)));
-    }
-    figures.push_back({"fig5_iterations", f});
-  }
-
-  if (r.planning && !r.planning->rows.empty()) {  // Fig. 6
-    const PlanningComparisonResult& p = *r.planning;
-    Figure f = planningComparisonFigure(p);
-    f.title = "Fig. 6: position error after calibration against the number of poses, random and "
-              "planned";
-    f.subtitle = model + ", " + std::to_string(p.trials) + " trials, " +
-                 std::to_string(r.options.planning.candidates) + " candidates, criterion " +
-                 p.criterion + ", noise " + shortNoise(centeredNoise(r.options.noise)) +
-                 "; error bars: std over trials";
-    f.x.label = "number of measured poses";
-    f.y.label = "mean position error against the true robot (mm)";
-    const double lo = p.rows.front().poses, hi = p.rows.back().poses;
-    const double margin = std::max(1.0, 0.04 * (hi - lo));
-    f.x.min = lo - margin;
-    f.x.max = hi + margin;
-    f.x.tick_step = hi - lo <= 25 ? 2.0 : hi - lo <= 60 ? 5.0 : 10.0;
-    const int matching = p.plannedPosesMatching(kStudyReferenceRandomPoses);
-    for (const PlanningComparisonRow& row : p.rows) {
-      if (row.poses != matching) continue;
-      FigureSeries mark;
-      mark.name = "fewest planned poses as accurate as " +
-                  std::to_string(kStudyReferenceRandomPoses) + " random: " +
-                  std::to_string(matching);
-      mark.style = SeriesStyle::kPoints;
-      mark.color = green;
-      mark.point_type = 6;
-      mark.x = {static_cast<double>(row.poses)};
-      mark.y = {row.planned_mean_mm};
-      f.series.push_back(mark);
-    }
-    // A linear axis from 0, as in Fig. 3: the curves span less than a decade.
-    f.y.log_scale = false;
-    f.y.min = 0.0;
-    f.y.max = headroom(f, 1.5);
-    figures.push_back({"fig6_planned_vs_random", f});
+  figures.push_back({"fig2_condition_number", conditionNumberFigure(r)});
+  if (!r.sweep.empty()) figures.push_back({"fig3_accuracy_vs_points", accuracyVsPointsFigure(r)});
+  figures.push_back({"fig4_tcp_deviation", tcpDeviationFigure(r)});
+  // Fig. 5 is absent when the solver could not start.
+  if (!r.iterations.empty()) figures.push_back({"fig5_iterations", iterationsFigure(r)});
+  if (r.planning && !r.planning->rows.empty()) {
+    figures.push_back({"fig6_planned_vs_random", plannedVsRandomFigure(r)});
   }
   return figures;
 }
