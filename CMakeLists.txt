@@ -22,6 +22,11 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(urdfdom REQUIRED)
+# LAPACK (Debian: OpenBLAS's) through its C interface LAPACKE, for the singular values of the
+# identifiability analysis.
+find_package(LAPACK REQUIRED)
+find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 if(KINCAL_WITH_CERES)
   find_package(Ceres REQUIRED)
 endif()
@@ -68,7 +73,7 @@ add_library(kincal
   src/model/orientation.cpp
   src/measure/error_statistics.cpp
   src/identify/column_scaling.cpp
-  src/identify/detail/singular_values.cpp
+  src/identify/detail/lapack_singular_values.cpp
   src/identify/identifiability.cpp
   src/identify/levenberg_marquardt.cpp
   src/identify/detail/problem_setup.cpp
@@ -114,6 +119,8 @@ target_include_directories(kincal PUBLIC
 target_link_libraries(kincal PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE yaml-cpp fmt::fmt kincal_warnings)
 target_link_libraries(kincal PRIVATE urdfdom::urdfdom_model)
+target_include_directories(kincal SYSTEM PRIVATE ${LAPACKE_INCLUDE_DIR})
+target_link_libraries(kincal PRIVATE ${LAPACKE_LIBRARY} LAPACK::LAPACK)
 if(KINCAL_WITH_CERES)
   target_link_libraries(kincal PRIVATE Ceres::ceres)
   target_compile_definitions(kincal PUBLIC KINCAL_HAVE_CERES)

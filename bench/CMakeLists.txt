@@ -2,15 +2,14 @@
 # writes the table of docs/performance.md.
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
-find_package(LAPACK REQUIRED)
 
 add_executable(kincal_bench
   kincal_benchmarks.cpp
   allocation_counter.cpp
 )
 target_link_libraries(kincal_bench PRIVATE kincal::kincal benchmark::benchmark Threads::Threads
-                      PkgConfig::LAPACKE LAPACK::LAPACK kincal_warnings)
-# The singular-value benchmarks time kincal's private SVD (src/identify/detail/).
+                      ${LAPACKE_LIBRARY} LAPACK::LAPACK kincal_warnings)
+# The singular-value benchmarks time kincal's private LAPACK call (src/identify/detail/) against
+# LAPACK's other driver and Eigen's SVDs.
 target_include_directories(kincal_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(kincal_bench SYSTEM PRIVATE ${LAPACKE_INCLUDE_DIR})

@@ -14,6 +14,7 @@
 #include <lapacke.h>
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -22,7 +23,7 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "identify/detail/singular_values.hpp"
+#include "identify/detail/lapack_singular_values.hpp"
 #include "kincal/io/builtin_models.hpp"
 #include "kincal/identify/ceres_calibration.hpp"
 #include "kincal/model/forward_kinematics.hpp"
@@ -202,8 +203,10 @@ void allocationsPerIteration(benchmark::State& state, const std::string& model_n
 
 // Singular values alone, as the identifiability analysis needs them, of the column-scaled
 // identification Jacobian (columns of unit norm, zero columns left as they are) of `poses` random
-// poses: kincal's hand-written Golub-Kahan SVD against LAPACK (OpenBLAS) and Eigen.
-enum class SvdMethod { kKincal, kLapackGesdd, kLapackGesvd, kEigenBdc, kEigenJacobi };
+// poses: what kincal uses (LAPACK's dgesvd, detail::lapackSingularValues) against LAPACK's
+// divide-and-conquer driver dgesdd and Eigen's BDCSVD and JacobiSVD. docs/performance.md has
+// the hand-written Golub-Kahan SVD these replaced.
+enum class SvdMethod { kKincal, kLapackGesdd, kEigenBdc, kEigenJacobi };
 
 Eigen::MatrixXd scaledJacobian(const std::string& model_name, int poses) {
   const KinematicModel model = builtinModel(model_name);
@@ -216,30 +219,23 @@ Eigen::MatrixXd scaledJacobian(const std::string& model_name, int poses) {
   return A;
 }
 
-Eigen::VectorXd lapackSingularValues(const Eigen::MatrixXd& A, bool divide_and_conquer) {
+Eigen::VectorXd gesddSingularValues(const Eigen::MatrixXd& A) {
   Eigen::MatrixXd work = A;  // overwritten by LAPACK
-  const lapack_int m = static_cast<lapack_int>(A.rows());
-  const lapack_int n = static_cast<lapack_int>(A.cols());
+  const auto m = static_cast<lapack_int>(A.rows());
+  const auto n = static_cast<lapack_int>(A.cols());
   Eigen::VectorXd s(std::min(m, n));
-  Eigen::VectorXd superb(std::max<lapack_int>(1, std::min(m, n) - 1));
-  const lapack_int info =
-      divide_and_conquer
-          ? LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'N', m, n, work.data(), m, s.data(), nullptr, 1,
-                           nullptr, 1)
-          : LAPACKE_dgesvd(LAPACK_COL_MAJOR, 'N', 'N', m, n, work.data(), m, s.data(), nullptr, 1,
-                           nullptr, 1, superb.data());
-  if (info != 0) throw std::runtime_error("LAPACK SVD failed");
+  const lapack_int info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'N', m, n, work.data(), m, s.data(),
+                                         nullptr, 1, nullptr, 1);
+  if (info != 0) throw std::runtime_error("LAPACK dgesdd failed");
   return s;
 }
 
 Eigen::VectorXd singularValuesBy(SvdMethod method, const Eigen::MatrixXd& A) {
   switch (method) {
     case SvdMethod::kKincal:
-      return detail::singularValues(A);
+      return detail::lapackSingularValues(A);
     case SvdMethod::kLapackGesdd:
-      return lapackSingularValues(A, true);
-    case SvdMethod::kLapackGesvd:
-      return lapackSingularValues(A, false);
+      return gesddSingularValues(A);
     case SvdMethod::kEigenBdc:
       return Eigen::BDCSVD<Eigen::MatrixXd>(A).singularValues();
     case SvdMethod::kEigenJacobi:
@@ -274,9 +270,8 @@ void registerAll() {
   RegisterBenchmark(("identifiability/" + paper + "/30").c_str(), identifiabilityOf, paper, 30)
       ->Unit(benchmark::kMicrosecond);
   const std::vector<std::pair<SvdMethod, std::string>> svd_methods = {
-      {SvdMethod::kKincal, "kincal"},
+      {SvdMethod::kKincal, "kincal-lapack-gesvd"},
       {SvdMethod::kLapackGesdd, "lapack-gesdd"},
-      {SvdMethod::kLapackGesvd, "lapack-gesvd"},
       {SvdMethod::kEigenBdc, "eigen-bdcsvd"},
       {SvdMethod::kEigenJacobi, "eigen-jacobisvd"}};
   const std::vector<std::pair<std::string, int>> svd_sizes = {

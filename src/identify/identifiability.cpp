@@ -9,7 +9,7 @@
 #include <limits>
 #include <sstream>
 
-#include "identify/detail/singular_values.hpp"
+#include "identify/detail/lapack_singular_values.hpp"
 #include "kincal/input_error.hpp"
 
 namespace kincal {
@@ -53,7 +53,7 @@ Eigen::MatrixXd columnsOf(const Eigen::MatrixXd& A, const std::vector<int>& colu
 // fewer rows than columns has that many zero singular values more).
 Eigen::VectorXd paddedSingularValues(const Eigen::MatrixXd& A) {
   Eigen::VectorXd s = Eigen::VectorXd::Zero(A.cols());
-  const Eigen::VectorXd values = detail::singularValues(A);
+  const Eigen::VectorXd values = detail::lapackSingularValues(A);
   s.head(values.size()) = values;
   return s;
 }
@@ -294,7 +294,7 @@ void IdentifiabilityOptions::validate() const {
 
 double conditionNumber(const Eigen::MatrixXd& A) {
   if (A.cols() == 0 || A.rows() == 0) return 0.0;
-  const Eigen::VectorXd s = detail::singularValues(A);
+  const Eigen::VectorXd s = detail::lapackSingularValues(A);
   if (A.rows() < A.cols() || s[s.size() - 1] == 0.0) return kInfinity;
   return s[0] / s[s.size() - 1];
 }
@@ -432,7 +432,7 @@ IdentifiabilityResult analyzeIdentifiability(const KinematicModel& model, const 
       const Eigen::MatrixXd A_current = columnsOf(work, current);
       if (nullity > 0) {
         // The smallest singular values are those of the null space: A N.
-        const Eigen::VectorXd null_values = detail::singularValues(A_current * N);
+        const Eigen::VectorXd null_values = detail::lapackSingularValues(A_current * N);
         smallest = null_values.size() > 0 ? null_values[null_values.size() - 1] : 0.0;
         if (top.size() == k) {
           Eigen::VectorXd start(k - 1);
