@@ -164,6 +164,16 @@ if 1000 in per and 10000 in per:
     lin.append(f"Per pose and iteration, 10,000 poses cost {per[10000] / per[1000]:.2f} times what "
                "1,000 poses do (1.00 is exactly linear).")
 
+# Singular values alone (the identifiability analysis): kincal's LAPACK call against the others.
+svd_methods = ["kincal-lapack-gesvd", "lapack-gesdd", "eigen-bdcsvd", "eigen-jacobisvd"]
+svd = ["", "| singular values of | kincal (LAPACK dgesvd) | LAPACK dgesdd | Eigen BDCSVD | "
+       "Eigen JacobiSVD |", "|---|---:|---:|---:|---:|"]
+for label, stem in (("90 x 30 (paper)", f"{paper}/30"), ("300 x 37 (iiwa14)", "iiwa14/100"),
+                    ("30000 x 30", f"{paper}/10000")):
+    cells = [fmt_time(seconds(f"singular_values/{stem}/{m}")) for m in svd_methods]
+    svd.append(f"| {label} | " + " | ".join(cells) + " |")
+lin += svd
+
 ctx = results.get("context", {})
 load = ctx.get("load_avg", [])
 header = [f"Medians of {repetitions} repetitions; {ctx.get('num_cpus', '?')} CPUs at "
