@@ -748,6 +748,138 @@ PlanResult planPoses(const KinematicModel& model, const PlanOptions& options) {
   return result;
 }
 
+namespace {
+
+// Refuses the plan (kInfeasible) when the pool holds fewer candidates than poses to choose.
+bool refuseSmallPool(const CandidatePool& pool, int poses, PlanResult* result) {
+  if (pool.size() >= poses) return false;
+  result->status = PlanStatus::kInfeasible;
+  result->message = pool.size() == 0 && !pool.message.empty()
+                        ? "no candidate pose: " + pool.message
+                        : "only " + std::to_string(pool.size()) +
+                              " candidate poses satisfy the constraints, " +
+                              std::to_string(poses) + " are to be chosen" +
+                              (pool.message.empty() ? "" : ": " + pool.message);
+  return true;
+}
+
+// The parameters to plan for, with their names: the options', else those the pool identifies.
+void settleParameters(const KinematicModel& model, const PlanOptions& options,
+                      const CandidatePool& pool, PlanResult* result) {
+  result->parameters = options.parameters;
+  if (result->parameters.empty()) {
+    const IdentifiabilityResult analysis = analyzePool(model, pool, options.identifiability);
+    result->parameters = analysis.identifiable;
+    result->identifiability_message = analysis.message;
+  }
+  for (int p : result->parameters) {
+    if (p < 0 || p >= parameterCount(model)) {
+      throw InputError("plan: parameter index " + std::to_string(p) + " out of range");
+    }
+  }
+  const std::vector<std::string> names = parameterNames(model);
+  for (int p : result->parameters) {
+    result->parameter_names.push_back(names[static_cast<size_t>(p)]);
+  }
+}
+
+// Refuses the plan (kInvalidProblem) when there is nothing to plan for or too few equations.
+bool refuseProblem(int poses, PlanResult* result) {
+  const int n = static_cast<int>(result->parameters.size());
+  if (n == 0) {
+    result->status = PlanStatus::kInvalidProblem;
+    result->message = "no parameters to plan for";
+    return true;
+  }
+  if (kRows * poses >= n) return false;
+  result->status = PlanStatus::kInvalidProblem;
+  result->message = std::to_string(poses) + " poses give " + std::to_string(kRows * poses) +
+                    " equations, fewer than the " + std::to_string(n) +
+                    " parameters to identify; plan at least " +
+                    std::to_string((n + kRows - 1) / kRows) + " poses";
+  return true;
+}
+
+// The best of the exchange runs from the greedy or random start and the random restarts. False,
+// with the plan refused (kInfeasible), when the first start finds too few candidates far enough
+// apart.
+bool bestRun(const KinematicModel& model, const PlanOptions& options, const CandidatePool& pool,
+             const ScaledPool& scaled, PlanResult* result, ExchangeRun* best) {
+  const int N = options.poses;
+  const Exchange empty(model, pool, scaled.A, options.criterion,
+                       options.constraints.min_joint_distance_rad);
+  Random start_rng(options.seed ^ 0x5DEECE66DULL);
+  // Inside the search larger is better; I is reported as the variance it minimises.
+  const double sign = options.criterion == PlanCriterion::kI ? -1.0 : 1.0;
+  for (int run = 0; run <= options.random_restarts; ++run) {
+    Exchange exchange = empty;
+    const bool started = run == 0 && options.start == PlanStart::kGreedy
+                             ? exchange.greedyStart(N)
+                             : exchange.randomStart(N, start_rng);
+    if (!started) {
+      if (run > 0) continue;
+      result->status = PlanStatus::kInfeasible;
+      result->message = "only " + std::to_string(exchange.members().size()) + " of the " +
+                        std::to_string(pool.size()) + " candidates are at least " +
+                        formatNumber(options.constraints.min_joint_distance_rad * kRadToDeg) +
+                        " deg apart in joint space, " + std::to_string(N) +
+                        " are to be chosen: lower the minimum joint distance";
+      return false;
+    }
+    ExchangeRun r = runExchange(std::move(exchange), options.max_exchanges, sign);
+    if (run == 0 || r.value > best->value) *best = std::move(r);
+  }
+  return true;
+}
+
+// The chosen poses as measurements to take, and their indices and criterion value.
+void evaluateChosen(const KinematicModel& model, const PlanOptions& options,
+                    const CandidatePool& pool, const ScaledPool& scaled, PlanResult* result) {
+  const int N = options.poses;
+  const int n = static_cast<int>(result->parameters.size());
+  result->targets.source = "planned for " + model.name + " (" +
+                           planCriterionName(options.criterion) + ", seed " +
+                           std::to_string(options.seed) + ")";
+  Eigen::MatrixXd J_chosen(kRows * N, n);
+  for (int i = 0; i < N; ++i) {
+    const int c = result->chosen[static_cast<size_t>(i)];
+    Measurement m;
+    m.q = pool.configurations[static_cast<size_t>(c)];
+    m.p_world_tcp_mm = pool.p_world_tcp_mm[static_cast<size_t>(c)];
+    result->targets.measurements.push_back(std::move(m));
+    J_chosen.middleRows(kRows * i, kRows) = scaled.A.middleRows(kRows * c, kRows);
+  }
+  result->indices = observabilityIndices(J_chosen, kRows);
+  result->indices_own_scaling =
+      observabilityOfPoses(model, configurations(result->targets), result->parameters);
+  result->mean_prediction_variance = meanPredictionVariance(J_chosen, scaled.A, kRows);
+  result->criterion_value = options.criterion == PlanCriterion::kI
+                                ? result->mean_prediction_variance
+                                : criterionValue(result->indices, options.criterion);
+}
+
+// The plan's status and message.
+void settleStatus(const PlanOptions& options, int pool_size, bool converged, PlanResult* result) {
+  const int N = options.poses;
+  const int n = static_cast<int>(result->parameters.size());
+  std::ostringstream msg;
+  msg.precision(5);
+  if (!result->indices.full_rank) {
+    result->status = PlanStatus::kRankDeficient;
+    msg << "the best " << N << " poses found do not determine all " << n
+        << " parameters; plan more poses or widen the constraints";
+  } else {
+    result->status = converged ? PlanStatus::kConverged : PlanStatus::kExchangeLimit;
+    msg << N << " poses from " << pool_size << " candidates for " << n << " parameters, "
+        << planCriterionName(options.criterion) << " " << result->initial_criterion_value
+        << " -> " << result->criterion_value << " in " << result->exchanges << " exchanges";
+    if (!converged) msg << " (stopped at the exchange limit)";
+  }
+  result->message = msg.str();
+}
+
+}  // namespace
+
 PlanResult planPoses(const KinematicModel& model, const PlanOptions& options,
                      const CandidatePool& pool) {
   options.validate();
@@ -756,115 +888,22 @@ PlanResult planPoses(const KinematicModel& model, const PlanOptions& options,
   result.constraints = describeConstraints(options.constraints);
   result.pool_size = pool.size();
   result.draws = pool.draws;
-  const int N = options.poses;
-  if (pool.size() < N) {
-    result.status = PlanStatus::kInfeasible;
-    result.message = pool.size() == 0 && !pool.message.empty()
-                         ? "no candidate pose: " + pool.message
-                         : "only " + std::to_string(pool.size()) +
-                               " candidate poses satisfy the constraints, " + std::to_string(N) +
-                               " are to be chosen" +
-                               (pool.message.empty() ? "" : ": " + pool.message);
-    return result;
-  }
-
-  result.parameters = options.parameters;
-  if (result.parameters.empty()) {
-    const IdentifiabilityResult analysis = analyzePool(model, pool, options.identifiability);
-    result.parameters = analysis.identifiable;
-    result.identifiability_message = analysis.message;
-  }
-  for (int p : result.parameters) {
-    if (p < 0 || p >= parameterCount(model)) {
-      throw InputError("plan: parameter index " + std::to_string(p) + " out of range");
-    }
-  }
-  const std::vector<std::string> names = parameterNames(model);
-  for (int p : result.parameters) result.parameter_names.push_back(names[static_cast<size_t>(p)]);
-  const int n = static_cast<int>(result.parameters.size());
-  if (n == 0) {
-    result.status = PlanStatus::kInvalidProblem;
-    result.message = "no parameters to plan for";
-    return result;
-  }
-  if (kRows * N < n) {
-    result.status = PlanStatus::kInvalidProblem;
-    result.message = std::to_string(N) + " poses give " + std::to_string(kRows * N) +
-                     " equations, fewer than the " + std::to_string(n) +
-                     " parameters to identify; plan at least " +
-                     std::to_string((n + kRows - 1) / kRows) + " poses";
-    return result;
-  }
+  if (refuseSmallPool(pool, options.poses, &result)) return result;
+  settleParameters(model, options, pool, &result);
+  if (refuseProblem(options.poses, &result)) return result;
 
   const ScaledPool scaled = scaledPool(model, pool, result.parameters);
   result.scales = scaled.scales;
-  const Exchange empty(model, pool, scaled.A, options.criterion,
-                       options.constraints.min_joint_distance_rad);
-  Random start_rng(options.seed ^ 0x5DEECE66DULL);
-  // Inside the search larger is better; I is reported as the variance it minimises.
-  const double sign = options.criterion == PlanCriterion::kI ? -1.0 : 1.0;
   ExchangeRun best;
-  for (int run = 0; run <= options.random_restarts; ++run) {
-    Exchange exchange = empty;
-    const bool started = run == 0 && options.start == PlanStart::kGreedy
-                             ? exchange.greedyStart(N)
-                             : exchange.randomStart(N, start_rng);
-    if (!started) {
-      if (run > 0) continue;
-      result.status = PlanStatus::kInfeasible;
-      result.message = "only " + std::to_string(exchange.members().size()) + " of the " +
-                       std::to_string(pool.size()) + " candidates are at least " +
-                       formatNumber(options.constraints.min_joint_distance_rad * kRadToDeg) +
-                       " deg apart in joint space, " + std::to_string(N) +
-                       " are to be chosen: lower the minimum joint distance";
-      return result;
-    }
-    ExchangeRun r = runExchange(std::move(exchange), options.max_exchanges, sign);
-    if (run == 0 || r.value > best.value) best = std::move(r);
-  }
+  if (!bestRun(model, options, pool, scaled, &result, &best)) return result;
   result.history = best.history;
   result.exchanges = best.exchanges;
   result.initial_criterion_value = best.history.front().criterion;
-  const bool converged = best.converged;
-
   result.chosen = best.members;
-  result.targets.source = "planned for " + model.name + " (" +
-                          planCriterionName(options.criterion) + ", seed " +
-                          std::to_string(options.seed) + ")";
-  Eigen::MatrixXd J_chosen(kRows * N, n);
-  for (int i = 0; i < N; ++i) {
-    const int c = result.chosen[static_cast<size_t>(i)];
-    Measurement m;
-    m.q = pool.configurations[static_cast<size_t>(c)];
-    m.p_world_tcp_mm = pool.p_world_tcp_mm[static_cast<size_t>(c)];
-    result.targets.measurements.push_back(std::move(m));
-    J_chosen.middleRows(kRows * i, kRows) = scaled.A.middleRows(kRows * c, kRows);
-  }
-  result.indices = observabilityIndices(J_chosen, kRows);
-  result.indices_own_scaling =
-      observabilityOfPoses(model, configurations(result.targets), result.parameters);
-  result.mean_prediction_variance = meanPredictionVariance(J_chosen, scaled.A, kRows);
-  result.criterion_value = options.criterion == PlanCriterion::kI
-                               ? result.mean_prediction_variance
-                               : criterionValue(result.indices, options.criterion);
-
-  std::ostringstream msg;
-  msg.precision(5);
-  if (!result.indices.full_rank) {
-    result.status = PlanStatus::kRankDeficient;
-    msg << "the best " << N << " poses found do not determine all " << n
-        << " parameters; plan more poses or widen the constraints";
-  } else {
-    result.status = converged ? PlanStatus::kConverged : PlanStatus::kExchangeLimit;
-    msg << N << " poses from " << pool.size() << " candidates for " << n << " parameters, "
-        << planCriterionName(options.criterion) << " " << result.initial_criterion_value << " -> "
-        << result.criterion_value << " in " << result.exchanges << " exchanges";
-    if (!converged) msg << " (stopped at the exchange limit)";
-  }
-  result.message = msg.str();
+  evaluateChosen(model, options, pool, scaled, &result);
+  settleStatus(options, pool.size(), best.converged, &result);
   return result;
 }
-
 
 nlohmann::json toJson(const PlanResult& plan) {
   const auto finiteOrNull = [](double v) {

@@ -700,15 +700,9 @@ class CsvParser : detail::CsvMessages {
                            display(column), model_.name, name, joinQuoted(model_.targets)));
   }
 
-  Measurement parseRow(const Line& line) {
-    const std::vector<std::string> fields = splitFieldsOf(source_, line.number, line.text);
-    if (fields.size() != columns_.size()) {
-      fail(line.number, detail::rowFieldCountMessage(fields.size(), columns_.size()));
-    }
+  /// What one row says while its fields are read: the measurement so far and what settles it.
+  struct RowValues {
     Measurement m;
-    m.q = Eigen::VectorXd::Zero(jointCount(model_));
-    m.p_world_tcp_mm = Eigen::Vector3d::Zero();
-    m.source_line = line.number;
     std::array<double, 9> orientation{};
     std::array<double, 3> sigma_position{};
     std::array<double, 3> sigma_orientation{};
@@ -716,98 +710,114 @@ class CsvParser : detail::CsvMessages {
     bool has_sigma_orientation = false;
     std::string instrument;
     std::string target;
-    for (size_t i = 0; i < fields.size(); ++i) {
-      const Column& column = columns_[i];
-      const std::string& field = fields[i];
-      if (column.kind == ColumnKind::kPose) continue;
-      if (column.kind == ColumnKind::kInstrument) {
-        instrument = field;
-        continue;
-      }
-      if (column.kind == ColumnKind::kTarget) {
-        target = field;
-        m.target = resolveTarget(column, field, line.number);
-        continue;
-      }
-      const double value = detail::readNumber(
-          source_, line.number, display(column), field,
-          column.kind == ColumnKind::kOrientation
-              ? " (a file has an orientation on every row or on none)"
-              : "");
-      const bool sigma =
-          column.kind == ColumnKind::kSigmaPosition || column.kind == ColumnKind::kSigmaOrientation;
-      if (sigma && !(value > 0.0)) {
-        fail(line.number, fmt::format("column {}: '{}' is not a standard deviation; expected a "
-                                      "number greater than 0",
-                                      display(column), field));
-      }
-      const double internal =
-          detail::toInternal(source_, line.number, display(column), field, value,
-                             {column.unit, column.internal_per_unit},
-                             column.quantity == Quantity::kAngle);
-      switch (column.kind) {
-        case ColumnKind::kJoint:
-          noteMagnitude(column, value);
-          m.q[column.joint] = internal;
-          checkLimit(column, value, internal, line.number);
-          break;
-        case ColumnKind::kX:
-          noteMagnitude(column, value);
-          m.p_world_tcp_mm.x() = internal;
-          break;
-        case ColumnKind::kY:
-          noteMagnitude(column, value);
-          m.p_world_tcp_mm.y() = internal;
-          break;
-        case ColumnKind::kZ:
-          noteMagnitude(column, value);
-          m.p_world_tcp_mm.z() = internal;
-          break;
-        case ColumnKind::kOrientation:
-          orientation[static_cast<size_t>(column.component)] = internal;
-          break;
-        case ColumnKind::kSigmaPosition:
-        case ColumnKind::kSigmaOrientation: {
-          std::array<double, 3>& sigmas =
-              column.kind == ColumnKind::kSigmaPosition ? sigma_position : sigma_orientation;
-          for (int k = 0; k < 3; ++k) {
-            if (column.component == k || column.component == kAllComponents) {
-              sigmas[static_cast<size_t>(k)] = internal;
-            }
-          }
-          (column.kind == ColumnKind::kSigmaPosition ? has_sigma_position : has_sigma_orientation) =
-              true;
-          break;
-        }
-        default:
-          break;
-      }
+  };
+
+  Measurement parseRow(const Line& line) {
+    const std::vector<std::string> fields = splitFieldsOf(source_, line.number, line.text);
+    if (fields.size() != columns_.size()) {
+      fail(line.number, detail::rowFieldCountMessage(fields.size(), columns_.size()));
     }
+    RowValues row;
+    row.m.q = Eigen::VectorXd::Zero(jointCount(model_));
+    row.m.p_world_tcp_mm = Eigen::Vector3d::Zero();
+    row.m.source_line = line.number;
+    for (size_t i = 0; i < fields.size(); ++i) readField(columns_[i], fields[i], line.number, &row);
     if (convention_) {
-      const std::string problem = rotationFromValues(*convention_, orientation, &m.R_world_tcp);
+      const std::string problem =
+          rotationFromValues(*convention_, row.orientation, &row.m.R_world_tcp);
       if (!problem.empty()) fail(line.number, problem);
-      m.has_orientation = true;
+      row.m.has_orientation = true;
     }
+    settleSigmas(&row);
+    warnAboutDuplicatePose(row.m, row.target, row.instrument, line.number);
+    return row.m;
+  }
+
+  /// Reads `field` of `column` into `row`.
+  void readField(const Column& column, const std::string& field, int line, RowValues* row) {
+    if (column.kind == ColumnKind::kPose) return;
+    if (column.kind == ColumnKind::kInstrument) {
+      row->instrument = field;
+      return;
+    }
+    if (column.kind == ColumnKind::kTarget) {
+      row->target = field;
+      row->m.target = resolveTarget(column, field, line);
+      return;
+    }
+    const double value = detail::readNumber(
+        source_, line, display(column), field,
+        column.kind == ColumnKind::kOrientation
+            ? " (a file has an orientation on every row or on none)"
+            : "");
+    const bool sigma =
+        column.kind == ColumnKind::kSigmaPosition || column.kind == ColumnKind::kSigmaOrientation;
+    if (sigma && !(value > 0.0)) {
+      fail(line, fmt::format("column {}: '{}' is not a standard deviation; expected a "
+                             "number greater than 0",
+                             display(column), field));
+    }
+    const double internal = detail::toInternal(source_, line, display(column), field, value,
+                                               {column.unit, column.internal_per_unit},
+                                               column.quantity == Quantity::kAngle);
+    storeNumber(column, value, internal, line, row);
+  }
+
+  /// Stores the number of a numeric column: `value` as written, `internal` in mm or rad.
+  void storeNumber(const Column& column, double value, double internal, int line,
+                   RowValues* row) {
+    Measurement& m = row->m;
+    switch (column.kind) {
+      case ColumnKind::kJoint:
+        noteMagnitude(column, value);
+        m.q[column.joint] = internal;
+        checkLimit(column, value, internal, line);
+        break;
+      case ColumnKind::kX:
+      case ColumnKind::kY:
+      case ColumnKind::kZ:
+        noteMagnitude(column, value);
+        m.p_world_tcp_mm[static_cast<int>(column.kind) - static_cast<int>(ColumnKind::kX)] =
+            internal;
+        break;
+      case ColumnKind::kOrientation:
+        row->orientation[static_cast<size_t>(column.component)] = internal;
+        break;
+      case ColumnKind::kSigmaPosition:
+      case ColumnKind::kSigmaOrientation: {
+        const bool position = column.kind == ColumnKind::kSigmaPosition;
+        std::array<double, 3>& sigmas = position ? row->sigma_position : row->sigma_orientation;
+        for (int k = 0; k < 3; ++k) {
+          if (column.component == k || column.component == kAllComponents) {
+            sigmas[static_cast<size_t>(k)] = internal;
+          }
+        }
+        (position ? row->has_sigma_position : row->has_sigma_orientation) = true;
+        break;
+      }
+      default:
+        break;
+    }
+  }
+
+  /// The standard deviations of a row: its sigma columns, else its instrument's, else the
+  /// options'.
+  void settleSigmas(RowValues* row) {
+    Measurement& m = row->m;
     m.sigma_position_mm = Eigen::Vector3d::Constant(options_.sigma_position_mm);
     m.sigma_orientation_rad = Eigen::Vector3d::Constant(options_.sigma_orientation_rad);
-    if (!instrument.empty()) {
-      instruments_seen_.insert(instrument);
-      const auto found = options_.instruments.find(instrument);
+    if (!row->instrument.empty()) {
+      instruments_seen_.insert(row->instrument);
+      const auto found = options_.instruments.find(row->instrument);
       if (found != options_.instruments.end()) {
         m.sigma_position_mm = Eigen::Vector3d::Constant(found->second.position_mm);
         m.sigma_orientation_rad = Eigen::Vector3d::Constant(found->second.orientation_rad);
       }
     }
-    if (has_sigma_position) {
-      m.sigma_position_mm =
-          Eigen::Vector3d(sigma_position[0], sigma_position[1], sigma_position[2]);
-    }
-    if (has_sigma_orientation) {
-      m.sigma_orientation_rad =
-          Eigen::Vector3d(sigma_orientation[0], sigma_orientation[1], sigma_orientation[2]);
-    }
-    warnAboutDuplicatePose(m, target, instrument, line.number);
-    return m;
+    const std::array<double, 3>& p = row->sigma_position;
+    const std::array<double, 3>& r = row->sigma_orientation;
+    if (row->has_sigma_position) m.sigma_position_mm = Eigen::Vector3d(p[0], p[1], p[2]);
+    if (row->has_sigma_orientation) m.sigma_orientation_rad = Eigen::Vector3d(r[0], r[1], r[2]);
   }
 
   void warnAboutDuplicatePose(const Measurement& m, const std::string& target,
