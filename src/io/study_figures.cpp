@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "detail/number_text.hpp"
 
@@ -41,16 +42,26 @@ double headroom(const Figure& f, double factor) {
   return std::ceil(raw / step) * step;
 }
 
+// A figure with its titles and axis labels; `log_y` for a logarithmic y axis.
+Figure titledFigure(std::string title, std::string subtitle, std::string x_label,
+                    std::string y_label, bool log_y) {
+  Figure f;
+  f.title = std::move(title);
+  f.subtitle = std::move(subtitle);
+  f.x.label = std::move(x_label);
+  f.y.label = std::move(y_label);
+  f.y.log_scale = log_y;
+  return f;
+}
+
 }  // namespace
 
 Figure planningComparisonFigure(const PlanningComparisonResult& result) {
-  Figure f;
-  f.title = "Validation error against the number of poses: random and planned";
-  f.subtitle = std::to_string(result.trials) + " trials, criterion " + result.criterion +
-               ", noise " + result.noise;
-  f.x.label = "number of measured poses";
-  f.y.label = "mean error against the true robot (mm)";
-  f.y.log_scale = true;
+  Figure f = titledFigure(
+      "Validation error against the number of poses: random and planned",
+      std::to_string(result.trials) + " trials, criterion " + result.criterion + ", noise " +
+          result.noise,
+      "number of measured poses", "mean error against the true robot (mm)", true);
   FigureSeries random_series;
   random_series.name = "random poses";
   random_series.color = "#c0392b";
@@ -165,12 +176,10 @@ void setConditionRange(const StudyResult& r, const FigureSeries& k, Figure* f) {
 }
 
 Figure conditionNumberFigure(const StudyResult& r) {
-  Figure f;
-  f.title = "Fig. 2: condition number of the scaled Jacobian during parameter elimination";
-  f.subtitle = studySetup(r) + "; label: the parameter removed next";
-  f.x.label = "number of parameters in the model";
-  f.y.label = "condition number k(J) = S_1 / S_r (column-scaled)";
-  f.y.log_scale = true;
+  Figure f = titledFigure(
+      "Fig. 2: condition number of the scaled Jacobian during parameter elimination",
+      studySetup(r) + "; label: the parameter removed next", "number of parameters in the model",
+      "condition number k(J) = S_1 / S_r (column-scaled)", true);
   f.legend = "right center";
   FigureSeries k = conditionCurve(r);
   setConditionRange(r, k, &f);
@@ -212,14 +221,12 @@ FigureSeries sweepCurve(const StudyResult& r, const std::string& name, const cha
 }
 
 Figure accuracyVsPointsFigure(const StudyResult& r) {
-  Figure f;
-  f.title = "Fig. 3: position error after calibration against the number of measurement points";
-  f.subtitle = r.model_name + ", " + std::to_string(r.options.trials) +
-               " trials per count, noise " + shortNoise(r.options.noise) +
-               "; error bars: std over trials; true robot: " +
-               std::to_string(r.options.validation_poses) + " validation poses";
-  f.x.label = "number of measurement points";
-  f.y.label = "position error (mm)";
+  Figure f = titledFigure(
+      "Fig. 3: position error after calibration against the number of measurement points",
+      r.model_name + ", " + std::to_string(r.options.trials) + " trials per count, noise " +
+          shortNoise(r.options.noise) + "; error bars: std over trials; true robot: " +
+          std::to_string(r.options.validation_poses) + " validation poses",
+      "number of measurement points", "position error (mm)", false);
   f.x.tick_step = 10.0;
   f.x.min = r.sweep.front().points - 5.0;
   f.x.max = r.sweep.back().points + 5.0;
@@ -249,12 +256,11 @@ double largestOf(const std::vector<double>& values) {
 }
 
 Figure tcpDeviationFigure(const StudyResult& r) {
-  Figure f;
-  f.title = "Fig. 4: TCP deviation at each measurement point after calibration";
-  f.subtitle = studySetup(r) + ", " + std::to_string(r.identifiability.identifiable.size()) +
-               " parameters identified";
-  f.x.label = "measurement point";
-  f.y.label = "TCP position deviation (mm)";
+  Figure f = titledFigure(
+      "Fig. 4: TCP deviation at each measurement point after calibration",
+      studySetup(r) + ", " + std::to_string(r.identifiability.identifiable.size()) +
+          " parameters identified",
+      "measurement point", "TCP position deviation (mm)", false);
   f.x.min = 0.0;
   f.x.max = static_cast<double>(r.points.size()) + 1.0;
   f.y.min = 0.0;
@@ -321,12 +327,9 @@ void setIterationRange(Figure* f) {
 }
 
 Figure iterationsFigure(const StudyResult& r) {
-  Figure f;
-  f.title = "Fig. 5: position error at each Levenberg-Marquardt iteration";
-  f.subtitle = studySetup(r) + "; a rejected step repeats the previous values";
-  f.x.label = "iteration (0: the nominal model)";
-  f.y.label = "position error (mm)";
-  f.y.log_scale = true;
+  Figure f = titledFigure("Fig. 5: position error at each Levenberg-Marquardt iteration",
+                           studySetup(r) + "; a rejected step repeats the previous values",
+                           "iteration (0: the nominal model)", "position error (mm)", true);
   f.x.min = -0.5;
   f.x.max = r.iterations.empty() ? 1.0 : r.iterations.back().iteration + 0.5;
   f.x.tick_step = f.x.max.value() <= 20 ? 1.0 : 5.0;
