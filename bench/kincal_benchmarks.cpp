@@ -172,19 +172,11 @@ void monteCarlo(benchmark::State& state, const std::string& model_name, int tria
 }
 
 // Heap allocations per Levenberg-Marquardt iteration: a calibration of many iterations minus one
-// of a single iteration, over the difference in iterations. A large mu0 makes every step short,
-// so that both run to their iteration limit.
+// of a single iteration, over the difference in iterations; runToLimit makes both run to their
+// iteration limit.
 void allocationsPerIteration(benchmark::State& state, const std::string& model_name) {
   const Problem& p = problem(model_name, 30);
-  SolverOptions slow;
-  slow.mu0 = 1e6;
-  slow.lambda = 1.01;
-  slow.cost_tolerance = 0.0;
-  slow.step_tolerance = 0.0;
-  slow.gradient_tolerance = 0.0;
-  SolverOptions one = slow, many = slow;
-  one.max_iterations = 1;
-  many.max_iterations = 21;
+  const SolverOptions one = runToLimit(1), many = runToLimit(21);
   double per_iteration = 0.0;
   for (auto _ : state) {
     const long a = allocationCount();

@@ -49,25 +49,13 @@ Counted countedCalibration(const Problem& p, const SolverOptions& options) {
   return c;
 }
 
-// Every step short (large mu0, small lambda) and no tolerance: both run to their limit.
-SolverOptions slowSolver(int iterations) {
-  SolverOptions options;
-  options.mu0 = 1e6;
-  options.lambda = 1.01;
-  options.cost_tolerance = 0.0;
-  options.step_tolerance = 0.0;
-  options.gradient_tolerance = 0.0;
-  options.max_iterations = iterations;
-  return options;
-}
-
 TEST(Allocation, AcceptedIterationsAllocateNothing) {
   for (const auto& [name, poses] : std::vector<std::pair<std::string, int>>{
            {"irb140-paper", 30}, {"iiwa14", 30}, {"irb140-paper", 1000}}) {
     SCOPED_TRACE(name + ", " + std::to_string(poses) + " poses");
     const Problem p = paperProblem(name, poses, 1.0, 5);
-    const Counted short_run = countedCalibration(p, slowSolver(11));
-    const Counted long_run = countedCalibration(p, slowSolver(21));
+    const Counted short_run = countedCalibration(p, bench::runToLimit(11));
+    const Counted long_run = countedCalibration(p, bench::runToLimit(21));
     ASSERT_EQ(short_run.result.status, SolverStatus::kIterationLimit) << short_run.result.message;
     ASSERT_EQ(long_run.result.status, SolverStatus::kIterationLimit) << long_run.result.message;
     ASSERT_EQ(long_run.result.iterations, short_run.result.iterations + 10);
@@ -80,7 +68,7 @@ TEST(Allocation, RejectedIterationsAllocateNothing) {
   // From ten times the paper's errors, a tiny mu0 and a huge lambda: full Gauss-Newton steps
   // that overshoot are rejected, then mu jumps and the next is accepted.
   const Problem p = paperProblem("irb140-paper", 30, 10.0, 9);
-  SolverOptions options = slowSolver(11);
+  SolverOptions options = bench::runToLimit(11);
   options.mu0 = 1e-12;
   options.lambda = 1e3;
   options.max_mu = 1e300;
