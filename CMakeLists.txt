@@ -22,6 +22,11 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(urdfdom REQUIRED)
+# LAPACK (Debian: OpenBLAS's) through its C interface LAPACKE, for the singular values of the
+# identifiability analysis.
+find_package(LAPACK REQUIRED)
+find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 if(KINCAL_WITH_CERES)
   find_package(Ceres REQUIRED)
 endif()
@@ -68,9 +73,10 @@ add_library(kincal
   src/model/orientation.cpp
   src/measure/error_statistics.cpp
   src/identify/column_scaling.cpp
-  src/identify/detail/singular_values.cpp
+  src/identify/detail/lapack_singular_values.cpp
   src/identify/identifiability.cpp
   src/identify/levenberg_marquardt.cpp
+  src/identify/detail/problem_setup.cpp
   src/measure/robust_loss.cpp
   src/measure/measurement_residuals.cpp
   src/measure/suspicious_measurements.cpp
@@ -99,6 +105,8 @@ add_library(kincal
   src/io/urdf.cpp
   src/io/parameter_table.cpp
   src/io/program_csv.cpp
+  src/io/detail/csv_reader.cpp
+  src/io/detail/chain_rows.cpp
   src/io/gnuplot_figure.cpp
   src/io/study_figures.cpp
   src/io/plan_csv.cpp
@@ -114,6 +122,8 @@ target_include_directories(kincal PUBLIC
 target_link_libraries(kincal PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
                       PRIVATE yaml-cpp fmt::fmt kincal_warnings)
 target_link_libraries(kincal PRIVATE urdfdom::urdfdom_model)
+target_include_directories(kincal SYSTEM PRIVATE ${LAPACKE_INCLUDE_DIR})
+target_link_libraries(kincal PRIVATE ${LAPACKE_LIBRARY} LAPACK::LAPACK)
 if(KINCAL_WITH_CERES)
   target_link_libraries(kincal PRIVATE Ceres::ceres)
   target_compile_definitions(kincal PUBLIC KINCAL_HAVE_CERES)

@@ -8,4 +8,8 @@ add_executable(kincal_bench
   allocation_counter.cpp
 )
 target_link_libraries(kincal_bench PRIVATE kincal::kincal benchmark::benchmark Threads::Threads
-                      kincal_warnings)
+                      ${LAPACKE_LIBRARY} LAPACK::LAPACK kincal_warnings)
+# The singular-value benchmarks time kincal's private LAPACK call (src/identify/detail/) against
+# LAPACK's other driver and Eigen's SVDs.
+target_include_directories(kincal_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(kincal_bench SYSTEM PRIVATE ${LAPACKE_INCLUDE_DIR})

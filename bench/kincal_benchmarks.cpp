@@ -11,7 +11,10 @@
 // with noise uniform in [0, 1] mm per coordinate, parameters from the identifiability analysis at
 // the nominal geometry, Levenberg-Marquardt from the nominal model with the paper's settings.
 #include <benchmark/benchmark.h>
+#include <lapacke.h>
 
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <stdexcept>
@@ -20,6 +23,7 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "identify/detail/lapack_singular_values.hpp"
 #include "kincal/io/builtin_models.hpp"
 #include "kincal/identify/ceres_calibration.hpp"
 #include "kincal/model/forward_kinematics.hpp"
@@ -168,19 +172,11 @@ void monteCarlo(benchmark::State& state, const std::string& model_name, int tria
 }
 
 // Heap allocations per Levenberg-Marquardt iteration: a calibration of many iterations minus one
-// of a single iteration, over the difference in iterations. A large mu0 makes every step short,
-// so that both run to their iteration limit.
+// of a single iteration, over the difference in iterations; runToLimit makes both run to their
+// iteration limit.
 void allocationsPerIteration(benchmark::State& state, const std::string& model_name) {
   const Problem& p = problem(model_name, 30);
-  SolverOptions slow;
-  slow.mu0 = 1e6;
-  slow.lambda = 1.01;
-  slow.cost_tolerance = 0.0;
-  slow.step_tolerance = 0.0;
-  slow.gradient_tolerance = 0.0;
-  SolverOptions one = slow, many = slow;
-  one.max_iterations = 1;
-  many.max_iterations = 21;
+  const SolverOptions one = runToLimit(1), many = runToLimit(21);
   double per_iteration = 0.0;
   for (auto _ : state) {
     const long a = allocationCount();
@@ -197,6 +193,64 @@ void allocationsPerIteration(benchmark::State& state, const std::string& model_n
   state.counters["allocations_per_iteration"] = per_iteration;
 }
 
+// Singular values alone, as the identifiability analysis needs them, of the column-scaled
+// identification Jacobian (columns of unit norm, zero columns left as they are) of `poses` random
+// poses: what kincal uses (LAPACK's dgesvd, detail::lapackSingularValues) against LAPACK's
+// divide-and-conquer driver dgesdd and Eigen's BDCSVD and JacobiSVD. docs/performance.md has
+// the hand-written Golub-Kahan SVD these replaced.
+enum class SvdMethod { kKincal, kLapackGesdd, kEigenBdc, kEigenJacobi };
+
+Eigen::MatrixXd scaledJacobian(const std::string& model_name, int poses) {
+  const KinematicModel model = builtinModel(model_name);
+  Random rng(20191020 + static_cast<std::uint64_t>(poses));
+  Eigen::MatrixXd A = identificationJacobian(model, randomConfigurations(model, poses, rng));
+  for (Eigen::Index c = 0; c < A.cols(); ++c) {
+    const double norm = A.col(c).norm();
+    if (norm > 0.0) A.col(c) /= norm;
+  }
+  return A;
+}
+
+Eigen::VectorXd gesddSingularValues(const Eigen::MatrixXd& A) {
+  Eigen::MatrixXd work = A;  // overwritten by LAPACK
+  const auto m = static_cast<lapack_int>(A.rows());
+  const auto n = static_cast<lapack_int>(A.cols());
+  Eigen::VectorXd s(std::min(m, n));
+  const lapack_int info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'N', m, n, work.data(), m, s.data(),
+                                         nullptr, 1, nullptr, 1);
+  if (info != 0) throw std::runtime_error("LAPACK dgesdd failed");
+  return s;
+}
+
+Eigen::VectorXd singularValuesBy(SvdMethod method, const Eigen::MatrixXd& A) {
+  switch (method) {
+    case SvdMethod::kKincal:
+      return detail::lapackSingularValues(A);
+    case SvdMethod::kLapackGesdd:
+      return gesddSingularValues(A);
+    case SvdMethod::kEigenBdc:
+      return Eigen::BDCSVD<Eigen::MatrixXd>(A).singularValues();
+    case SvdMethod::kEigenJacobi:
+      return Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues();
+  }
+  return {};
+}
+
+void singularValuesOf(benchmark::State& state, const std::string& model_name, int poses,
+                      SvdMethod method) {
+  const Eigen::MatrixXd A = scaledJacobian(model_name, poses);
+  // Every method must agree with the others before its time means anything.
+  const Eigen::VectorXd reference = Eigen::JacobiSVD<Eigen::MatrixXd>(A).singularValues();
+  const Eigen::VectorXd s = singularValuesBy(method, A);
+  const double difference = (s - reference).cwiseAbs().maxCoeff() / reference[0];
+  if (!(difference <= 1e-12)) {
+    state.SkipWithError("the singular values differ from JacobiSVD's");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(singularValuesBy(method, A));
+  state.counters["max_difference_to_jacobi"] = difference;
+}
+
 void registerAll() {
   using benchmark::RegisterBenchmark;
   const std::string paper = "irb140-paper";
@@ -207,6 +261,21 @@ void registerAll() {
       ->Unit(benchmark::kMicrosecond);
   RegisterBenchmark(("identifiability/" + paper + "/30").c_str(), identifiabilityOf, paper, 30)
       ->Unit(benchmark::kMicrosecond);
+  const std::vector<std::pair<SvdMethod, std::string>> svd_methods = {
+      {SvdMethod::kKincal, "kincal-lapack-gesvd"},
+      {SvdMethod::kLapackGesdd, "lapack-gesdd"},
+      {SvdMethod::kEigenBdc, "eigen-bdcsvd"},
+      {SvdMethod::kEigenJacobi, "eigen-jacobisvd"}};
+  const std::vector<std::pair<std::string, int>> svd_sizes = {
+      {paper, 30}, {"iiwa14", 100}, {paper, 10000}};  // 90 x 30, 300 x 37, 30000 x 30
+  for (const auto& [model, poses] : svd_sizes) {
+    for (const auto& [method, name] : svd_methods) {
+      RegisterBenchmark(
+          ("singular_values/" + model + "/" + std::to_string(poses) + "/" + name).c_str(),
+          singularValuesOf, model, poses, method)
+          ->Unit(benchmark::kMicrosecond);
+    }
+  }
   const std::vector<std::pair<Solver, std::string>> solvers = {
       {Solver::kKincal, "kincal"},
       {Solver::kCeres, "ceres"},
