@@ -1,0 +1,79 @@
+"""kincal: kinematic calibration of serial robots, on numpy arrays.
+
+    import kincal
+    model = kincal.load_model("irb140-paper")
+    sim = kincal.simulate(model, poses=30, seed=1)
+    result = kincal.calibrate(model, sim.measurements)
+    if result.usable:
+        calibrated = result.calibrated_model
+        print(result.summary())
+
+Units: lengths in mm and angles in rad everywhere (joint values in rad for revolute and mm for
+prismatic joints), unless a name says otherwise (`_deg`). Arrays: joint values (n, dof),
+positions (n, 3), poses (n, 4, 4), all float64. Bad input raises kincal.InputError (a
+ValueError) with the kincal program's 'file:line: message' text; a numerical failure is a
+result whose `status` says so. Every result has to_dict(), the program's JSON for the same
+inputs. docs/python.md has a tour.
+"""
+
+from ._kincal import (  # noqa: F401  (re-exported)
+    CalibrationResult,
+    InputError,
+    Measurements,
+    Model,
+    analyze,
+    builtin_models,
+    compensate,
+    evaluate,
+    identification_jacobian,
+    load_model,
+    plan,
+    read_measurements,
+    simulate,
+    study,
+)
+from . import _kincal
+from ._records import Record  # noqa: F401
+
+__all__ = [
+    "CalibrationResult", "InputError", "Measurements", "Model", "Record", "analyze",
+    "builtin_models", "calibrate", "compensate", "evaluate", "identification_jacobian",
+    "load_model", "plan", "read_measurements", "simulate", "study",
+]
+
+__version__ = "0.1.0"
+
+
+def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, scaling="paper",
+              solver="kincal", reanalyze=True, cross_validate="auto", mu0=1e-3, lambda_=5.0,
+              max_iterations=100, free=(), fix=(), only=(), validation=None):
+    """Identifies the parameter errors of `model` from `data`, as `kincal calibrate` does.
+
+    model: kincal.Model. data: kincal.Measurements (from arrays or read_measurements).
+    register: find the world (and tool) frame in closed form first: 'auto' (when the nominal
+      model is more than 10 mm rms off), 'none', 'world' or 'world+tool'.
+    robust: loss, 'none' (least squares), 'huber[:C]' or 'cauchy[:C]' (C in sigmas, default 3).
+    threshold: parameters are removed while the column-scaled condition number is above it.
+    scaling: column scaling, 'paper', 'unit-norm' or 'none'.
+    solver: 'kincal' (Levenberg-Marquardt) or 'ceres'.
+    reanalyze: repeat the identifiability analysis at the estimate and solve again when the
+      identifiable set changes.
+    cross_validate: accuracy on held-out poses: 'none', 'auto' (kfold:5 from 10 measurements),
+      'holdout[:FRACTION]', 'kfold[:K]' or 'loo'.
+    mu0, lambda_, max_iterations: Levenberg-Marquardt's initial damping, damping factor (the
+      paper: 2.5 < lambda < 10) and iteration limit.
+    free, fix: parameter names added to / removed from the model's default free set.
+    only: identify only these parameters (and the frames, when found in closed form).
+    validation: kincal.Measurements of poses not used for fitting, reported on in to_dict().
+
+    The measurement standard deviations (mm, rad) weight the residuals. The GIL is released
+    while the calibration runs. Returns a kincal.CalibrationResult; a numerical failure is its
+    status (usable False), not an exception. Bad options raise kincal.InputError or TypeError.
+    """
+    options = {
+        "register": register, "robust": robust, "threshold": threshold, "scaling": scaling,
+        "solver": solver, "reanalyze": reanalyze, "cross_validate": cross_validate, "mu0": mu0,
+        "lambda_": lambda_, "max_iterations": max_iterations, "free": list(free),
+        "fix": list(fix), "only": list(only), "validation": validation,
+    }
+    return _kincal._calibrate(model, data, options)
