@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libceres-dev liburdfdom-dev
   gnuplot-nox
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
   clang libclang-rt-14-dev
 )
 

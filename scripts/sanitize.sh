@@ -6,7 +6,8 @@
 #   KINCAL_SANITIZE_BUILD_DIR=dir scripts/sanitize.sh
 #
 # The build is -O1 with line tables and with assertions on (no NDEBUG), so that Eigen's
-# index checks run too. The benchmarks are not built. ASan stops at the first error and reports
+# index checks run too. The benchmarks are not built, nor is the Python module (an extension built
+# with ASan cannot be loaded by an interpreter built without it). ASan stops at the first error and reports
 # leaks; UBSan stops at the first finding (the build uses -fno-sanitize-recover=undefined) and
 # prints its stack. KINCAL_JOBS sets the parallelism (default: the number of cores).
 set -euo pipefail
@@ -26,7 +27,8 @@ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITH
   -DCMAKE_CXX_FLAGS="$flags -Wno-maybe-uninitialized" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DKINCAL_SANITIZE=ON -DKINCAL_WERROR=OFF -DKINCAL_BUILD_BENCHMARKS=OFF
+  -DKINCAL_SANITIZE=ON -DKINCAL_WERROR=OFF -DKINCAL_BUILD_BENCHMARKS=OFF \
+  -DKINCAL_BUILD_PYTHON=OFF
 cmake --build "$dir" -j"$jobs"
 echo "sanitize: built in $((SECONDS - start)) s"
 

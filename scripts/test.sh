@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # What CI runs (.ci/run): installs the dependencies, then
 #   1. builds everything with warnings as errors and runs every test (build-test);
-#   2. builds the tests with AddressSanitizer and UndefinedBehaviorSanitizer and runs them all
+#   2. runs the Python module's pytest suite on the module just built (scripts/test-python.sh);
+#   3. builds the tests with AddressSanitizer and UndefinedBehaviorSanitizer and runs them all
 #      (scripts/sanitize.sh, build-sanitize);
-#   3. runs each libFuzzer harness for KINCAL_FUZZ_SECONDS (default 60; scripts/fuzz.sh,
+#   4. runs each libFuzzer harness for KINCAL_FUZZ_SECONDS (default 60; scripts/fuzz.sh,
 #      build-fuzz).
-# Stages 2 and 3 run even when the other fails; the script fails when any stage did. Each stage's
-# time is printed at the end. KINCAL_SANITIZE=0 or KINCAL_FUZZ_SECONDS=0 skips a stage.
+# Stages 2 to 4 run even when another of them fails; the script fails when any stage did. Each
+# stage's time is printed at the end. KINCAL_SANITIZE=0 or KINCAL_FUZZ_SECONDS=0 skips a stage;
+# the Python stage runs when the build has the module (KINCAL_BUILD_PYTHON, on when Python 3
+# headers and pybind11 are installed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -43,6 +46,9 @@ build_and_test() {
 if ! stage "build and test" build_and_test; then
   report
   exit 1
+fi
+if grep -q '^KINCAL_BUILD_PYTHON:BOOL=ON' "$build/CMakeCache.txt"; then
+  stage "Python module (pytest)" bash scripts/test-python.sh "$build" || true
 fi
 if [ "${KINCAL_SANITIZE:-1}" != 0 ]; then
   stage "tests under ASan and UBSan" bash scripts/sanitize.sh || true
