@@ -33,15 +33,16 @@ py::array_t<double, py::array::c_style> numericArray(const py::handle& object,
   }
   if (!a) throw py::type_error(name + ": not an array of numbers (" + unit + ")");
   const char kind = a.dtype().kind();
-  if (kind == 'O' && a.size() > 0) {
-    // Lists of Python numbers become object arrays when ragged; try float64 explicitly.
+  if (kind == 'O') {
+    // An object array holds numbers only when numpy, given its items again, finds a number type.
     try {
-      a = py::array_t<double>::ensure(object);
+      a = py::array::ensure(py::module_::import("numpy").attr("array")(a.attr("tolist")()));
     } catch (const py::error_already_set&) {
+      a = py::array();
     }
-    if (!a || a.dtype().kind() != 'f') {
-      throw py::type_error(name + ": not an array of numbers (a ragged list or objects); "
-                           "expected a regular float64 array (" + unit + ")");
+    if (!a || (a.dtype().kind() != 'f' && a.dtype().kind() != 'i' && a.dtype().kind() != 'u')) {
+      throw py::type_error(name + ": not an array of numbers (objects that are not numbers); "
+                           "expected a float64 array (" + unit + ")");
     }
   } else if (kind != 'f' && kind != 'i' && kind != 'u') {
     throw py::type_error(fmt::format("{}: dtype {} is not a real number type; expected float64 ({})",

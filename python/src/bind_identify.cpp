@@ -186,8 +186,8 @@ void bindCalibrationResult(py::module_& m) {
 A numerical failure is a status, not an exception: check usable (or status) before using the
 model. to_dict() is the kincal program's --json report for the same inputs.)")
       .def_property_readonly("status", &CalibrationOutcome::status,
-                             "'converged', 'iteration_limit', 'no_progress', 'invalid_problem', "
-                             "'ill_conditioned', or 'frames_<status>' when the frames could not "
+                             "'converged', 'iteration limit', 'no progress', 'invalid problem', "
+                             "'ill-conditioned', or 'frames: <status>' when the frames could not "
                              "be found (str).")
       .def_property_readonly("message", &CalibrationOutcome::message, "What happened (str).")
       .def_property_readonly("usable", &CalibrationOutcome::usable,
@@ -226,7 +226,7 @@ model. to_dict() is the kincal program's --json report for the same inputs.)")
       .def_property_readonly("analysis", [](const CalibrationOutcome& o) {
             return record("Identifiability", toPython(toJson(o.run.analysis))); },
                              "The identifiability analysis the result used (record: "
-                             "identifiable, removed, steps with their explanations, ...).")
+                             "identifiable, removed, elimination_steps with their explanations, ...).")
       .def_property_readonly("history", [](const CalibrationOutcome& o) {
             py::list out;
             for (const auto& h : toJson(o.run.result, o.model)["history"]) out.append(record("Iteration", toPython(h)));

@@ -270,7 +270,7 @@ bool CalibrationOutcome::usable() const {
 }
 
 std::string CalibrationOutcome::status() const {
-  if (frames && !frames->usable()) return "frames_" + frameStatusName(frames->status);
+  if (frames && !frames->usable()) return "frames: " + frameStatusName(frames->status);
   return statusName(run.result.status);
 }
 

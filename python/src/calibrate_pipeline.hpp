@@ -62,7 +62,7 @@ struct CalibrationOutcome {
 
   /// True when the frames (if estimated) and the solver's result may be used.
   bool usable() const;
-  /// The solver's status name, or "frames_<status>" when the frames could not be found.
+  /// The solver's status name, or "frames: <status>" when the frames could not be found.
   std::string status() const;
   std::string message() const;
   /// The calibrated model (name "<model>-calibrated").

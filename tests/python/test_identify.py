@@ -1,0 +1,160 @@
+"""identification_jacobian, analyze, calibrate and evaluate: against finite differences, a
+simulated robot with known errors, and the kincal program's JSON on the same inputs."""
+
+import threading
+
+import numpy as np
+import pytest
+
+import kincal
+from conftest import UR10E, UR10E_CLI_CSV
+
+
+def test_jacobian_matches_finite_differences(paper_model):
+    q = np.random.default_rng(2).uniform(-1.5, 1.5, (4, 6))
+    J = kincal.identification_jacobian(paper_model, q)
+    assert J.shape == (12, 30) and J.dtype == np.float64
+    h = 1e-6
+    for k in range(30):
+        e = np.zeros(30)
+        e[k] = h
+        plus = paper_model.fk(q, errors=e)[:, :3, 3]
+        minus = paper_model.fk(q, errors=-e)[:, :3, 3]
+        np.testing.assert_allclose(J[:, k], ((plus - minus) / (2 * h)).reshape(-1), atol=1e-5)
+    J6 = kincal.identification_jacobian(paper_model, q, orientation=True)
+    assert J6.shape == (24, 30)
+    np.testing.assert_allclose(J6[0:3], J[0:3], atol=1e-12)
+
+
+def test_analyze_equals_the_program(paper_model, cli, tmp_path, json_close):
+    csv = tmp_path / "m.csv"
+    cli("simulate", "--model", "irb140-paper", "--poses", "30", "--seed", "3", "-o", csv)
+    _, theirs = cli("analyze", "--model", "irb140-paper", "--data", csv, "--json",
+                    tmp_path / "a.json", json_path=tmp_path / "a.json")
+    data = kincal.read_measurements(str(csv), paper_model)
+    ours = kincal.analyze(paper_model, data)
+    json_close(ours.to_dict(), theirs, rel=1e-9, abs_=1e-12)
+    assert len(ours.identifiable) == 24
+    assert ours.identifiable == theirs["identifiability"]["identifiable"]
+    assert ours.singular_values.dtype == np.float64
+    assert ours.identifiability.elimination_steps[0].explanation
+    # From the joint values alone, the same analysis.
+    json_close(kincal.analyze(paper_model, data.q).identifiability.to_dict(),
+               theirs["identifiability"])
+    with pytest.raises(kincal.InputError, match="scaling 'wide' not understood"):
+        kincal.analyze(paper_model, data.q, scaling="wide")
+
+
+def test_calibration_recovers_known_errors(paper_model):
+    sim = kincal.simulate(paper_model, poses=40, seed=7, noise="none")
+    r = kincal.calibrate(paper_model, sim.measurements, cross_validate="none")
+    assert r.status == "converged" and r.usable
+    assert r.errors.shape == (30,) and r.errors.dtype == np.float64
+    # The parameters the analysis removes keep their true errors: a small residual remains.
+    assert r.to_dict()["calibration"]["final_errors"]["max_mm"] < 0.01
+    q = kincal.simulate(paper_model, poses=20, seed=8).measurements.q
+    truth = sim.true_model.fk(q)[:, :3, 3]
+    before = np.linalg.norm(paper_model.fk(q)[:, :3, 3] - truth, axis=1)
+    after = np.linalg.norm(r.calibrated_model.fk(q)[:, :3, 3] - truth, axis=1)
+    assert before.mean() > 1.0 and after.max() < 0.01
+
+
+def test_calibrate_equals_the_program_on_the_ur10e(ur10e_model, ur10e_data, cli, tmp_path,
+                                                   json_close):
+    csv = str(UR10E / "calibration.csv")
+    out = tmp_path / "c.yaml"
+    _, theirs = cli("calibrate", "--model", UR10E / "robot.urdf", "--urdf-base", "base_link",
+                    "--urdf-tip", "wrist_3_link", "--data", csv, *UR10E_CLI_CSV,
+                    "--robust", "cauchy", "--cross-validate", "loo", "-o", out, "--no-report",
+                    "--json", tmp_path / "c.json", json_path=tmp_path / "c.json")
+    r = kincal.calibrate(ur10e_model, ur10e_data, robust="cauchy", cross_validate="loo")
+    json_close(r.to_dict(), theirs, rel=1e-9, abs_=1e-9)
+    assert r.usable and r.status == theirs["calibration"]["status"]
+    # The calibrated model is the one the program wrote.
+    q = ur10e_data.q
+    np.testing.assert_allclose(r.calibrated_model.fk(q), kincal.load_model(str(out)).fk(q),
+                               atol=1e-6)
+    assert r.residuals_after.shape == (23, 3)
+    np.testing.assert_allclose(np.linalg.norm(r.residuals_after, axis=1), r.errors_after_mm)
+    assert r.cross_validation.to_dict() == r.to_dict()["cross_validation"]
+
+
+def test_calibration_from_arrays_equals_from_csv(ur10e_model, ur10e_data, json_close):
+    d = ur10e_data
+    arrays = kincal.Measurements(d.q, d.positions, orientations=d.orientations, sigma=2.0,
+                                 sigma_orientation=np.deg2rad(0.2), source=d.source)
+    a = kincal.calibrate(ur10e_model, arrays, cross_validate="none")
+    b = kincal.calibrate(ur10e_model, d, cross_validate="none")
+    np.testing.assert_array_equal(a.errors, b.errors)
+    # The same but for the lines the measurements came from.
+    json_close(a.to_dict(), b.to_dict(), ignore=("line", "source_line", "lines"))
+
+
+def test_paper_calibration_equals_the_program(paper_model, cli, tmp_path, json_close):
+    csv = tmp_path / "m.csv"
+    cli("simulate", "--model", "irb140-paper", "--poses", "30", "--seed", "1", "-o", csv)
+    _, theirs = cli("calibrate", "--model", "irb140-paper", "--data", csv, "-o",
+                    tmp_path / "c.yaml", "--no-report", "--json", tmp_path / "c.json",
+                    "--threshold", "50", "--lambda", "4", "--fix", "base.rz",
+                    json_path=tmp_path / "c.json")
+    data = kincal.read_measurements(str(csv), paper_model)
+    r = kincal.calibrate(paper_model, data, threshold=50, lambda_=4, fix=["base.rz"])
+    json_close(r.to_dict(), theirs, rel=1e-9, abs_=1e-9)
+    assert "base.rz" not in r.parameters
+    assert [h.iteration for h in r.history] == list(range(len(r.history)))
+
+
+def test_numerical_failure_is_a_status(paper_model):
+    sim = kincal.simulate(paper_model, poses=4, seed=2)
+    r = kincal.calibrate(paper_model, sim.measurements)
+    assert r.status == "invalid problem" and not r.usable
+    assert "fewer than the" in r.message
+    assert "uncertainty" not in r.to_dict()
+
+
+def test_calibrate_options_are_checked(paper_model):
+    data = kincal.simulate(paper_model, poses=12, seed=2).measurements
+    with pytest.raises(kincal.InputError, match="register 'both' not understood"):
+        kincal.calibrate(paper_model, data, register="both")
+    with pytest.raises(kincal.InputError, match="scaling 'x' not understood"):
+        kincal.calibrate(paper_model, data, scaling="x")
+    with pytest.raises(kincal.InputError, match="cross_validate 'kfold:x'"):
+        kincal.calibrate(paper_model, data, cross_validate="kfold:x")
+    with pytest.raises(kincal.InputError, match="fix: model 'irb140-paper' has no parameter 'j7.a'"):
+        kincal.calibrate(paper_model, data, fix=["j7.a"])
+    with pytest.raises(kincal.InputError):
+        kincal.calibrate(paper_model, data, lambda_=0.5)
+    with pytest.raises(TypeError, match="unexpected option 'lamda'"):
+        kincal._kincal._calibrate(paper_model, data, {"lamda": 3})
+    with pytest.raises(TypeError):
+        kincal.calibrate(paper_model, np.zeros((3, 6)))
+
+
+def test_evaluate_equals_the_program(paper_model, cli, tmp_path, json_close):
+    csv = tmp_path / "m.csv"
+    cli("simulate", "--model", "irb140-paper", "--poses", "12", "--seed", "9", "-o", csv)
+    _, theirs = cli("evaluate", "--model", "irb140-paper", "--data", csv, "--json",
+                    tmp_path / "e.json", json_path=tmp_path / "e.json")
+    ours = kincal.evaluate(paper_model, kincal.read_measurements(str(csv), paper_model))
+    json_close(ours.to_dict(), theirs)
+    assert ours.residuals_mm.shape == (12, 3)
+    np.testing.assert_allclose(np.linalg.norm(ours.residuals_mm, axis=1), ours.error_norms_mm)
+
+
+def test_calibrate_releases_the_gil(paper_model):
+    """Two calibrations in two threads give the results of one alone: the GIL is released and
+    nothing is shared."""
+    data = kincal.simulate(paper_model, poses=30, seed=4).measurements
+    alone = kincal.calibrate(paper_model, data, cross_validate="kfold:5").errors
+    results = [None, None]
+
+    def work(i):
+        results[i] = kincal.calibrate(paper_model, data, cross_validate="kfold:5").errors
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in results:
+        np.testing.assert_array_equal(r, alone)
