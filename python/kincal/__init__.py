@@ -70,10 +70,13 @@ def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, s
     while the calibration runs. Returns a kincal.CalibrationResult; a numerical failure is its
     status (usable False), not an exception. Bad options raise kincal.InputError or TypeError.
     """
+    def names(value):
+        return [value] if isinstance(value, str) else list(value)
+
     options = {
         "register": register, "robust": robust, "threshold": threshold, "scaling": scaling,
         "solver": solver, "reanalyze": reanalyze, "cross_validate": cross_validate, "mu0": mu0,
-        "lambda_": lambda_, "max_iterations": max_iterations, "free": list(free),
-        "fix": list(fix), "only": list(only), "validation": validation,
+        "lambda_": lambda_, "max_iterations": max_iterations, "free": names(free),
+        "fix": names(fix), "only": names(only), "validation": validation,
     }
     return _kincal._calibrate(model, data, options)
