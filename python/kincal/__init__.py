@@ -23,6 +23,7 @@ from ._kincal import (  # noqa: F401  (re-exported)
     Model,
     analyze,
     builtin_models,
+    compare_plans,
     compensate,
     evaluate,
     identification_jacobian,
@@ -37,8 +38,8 @@ from ._records import Record  # noqa: F401
 
 __all__ = [
     "CalibrationResult", "InputError", "Measurements", "Model", "Record", "analyze",
-    "builtin_models", "calibrate", "compensate", "evaluate", "identification_jacobian",
-    "load_model", "plan", "read_measurements", "simulate", "study",
+    "builtin_models", "calibrate", "compare_plans", "compensate", "evaluate",
+    "identification_jacobian", "load_model", "plan", "read_measurements", "simulate", "study",
 ]
 
 __version__ = "0.1.0"

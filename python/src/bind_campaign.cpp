@@ -8,6 +8,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "kincal/campaign/planning_comparison.hpp"
 #include "kincal/campaign/pose_planning.hpp"
 #include "kincal/campaign/simulation.hpp"
 #include "kincal/campaign/study.hpp"
@@ -131,11 +132,11 @@ PoseConstraints constraintsFrom(const py::object& box, const py::object& tracker
   return c;
 }
 
-py::object plan(const KinematicModel& model, int poses, std::uint64_t seed,
-                const std::string& criterion, const std::string& start, int candidates,
-                const py::object& box, const py::object& tracker, const py::object& reach_mm,
-                const py::object& cone_axis, const py::object& cone_half_angle_deg,
-                double min_joint_distance_deg) {
+PlanOptions planOptionsFrom(int poses, std::uint64_t seed, const std::string& criterion,
+                            const std::string& start, int candidates, const py::object& box,
+                            const py::object& tracker, const py::object& reach_mm,
+                            const py::object& cone_axis, const py::object& cone_half_angle_deg,
+                            double min_joint_distance_deg) {
   PlanOptions p;
   p.poses = poses;
   p.seed = seed;
@@ -157,6 +158,17 @@ py::object plan(const KinematicModel& model, int poses, std::uint64_t seed,
   p.constraints = constraintsFrom(box, tracker, reach_mm, cone_axis, cone_half_angle_deg,
                                   min_joint_distance_deg);
   p.validate();
+  return p;
+}
+
+py::object plan(const KinematicModel& model, int poses, std::uint64_t seed,
+                const std::string& criterion, const std::string& start, int candidates,
+                const py::object& box, const py::object& tracker, const py::object& reach_mm,
+                const py::object& cone_axis, const py::object& cone_half_angle_deg,
+                double min_joint_distance_deg) {
+  const PlanOptions p = planOptionsFrom(poses, seed, criterion, start, candidates, box, tracker,
+                                        reach_mm, cone_axis, cone_half_angle_deg,
+                                        min_joint_distance_deg);
   PlanResult r;
   {
     py::gil_scoped_release release;
@@ -178,6 +190,35 @@ py::object plan(const KinematicModel& model, int poses, std::uint64_t seed,
   arrays["targets"] = r.targets;
   arrays["summary"] = r.briefReport();
   return record("Plan", toPython(report), arrays);
+}
+
+py::object comparePlans(const KinematicModel& model, const std::vector<int>& pose_counts,
+                        int trials, std::uint64_t seed, const std::string& noise,
+                        int validation_poses, const std::string& criterion,
+                        const std::string& start, int candidates, const py::object& box,
+                        const py::object& tracker, const py::object& reach_mm,
+                        const py::object& cone_axis, const py::object& cone_half_angle_deg,
+                        double min_joint_distance_deg, const py::object& progress) {
+  PlanningComparisonOptions options;
+  options.plan = planOptionsFrom(PlanOptions().poses, seed, criterion, start, candidates, box,
+                                 tracker, reach_mm, cone_axis, cone_half_angle_deg,
+                                 min_joint_distance_deg);
+  options.seed = seed;
+  options.trials = trials;
+  options.pose_counts = pose_counts;
+  options.noise = NoiseModel::parse(noise);
+  options.validation_poses = validation_poses;
+  options.validate();
+  const Progress on_progress = progressCallback(progress);
+  PlanningComparisonResult r;
+  {
+    py::gil_scoped_release release;
+    r = comparePlannedWithRandom(model, options, on_progress);
+  }
+  py::dict arrays;
+  arrays["summary"] = r.briefReport();
+  arrays["planned_poses_matching_30"] = r.plannedPosesMatching(30);
+  return record("PlanComparison", toPython(toJson(r)), arrays);
 }
 
 py::object study(const KinematicModel& model, std::uint64_t seed, int trials, int poses,
@@ -256,6 +297,24 @@ xmax, ymin, ymax, zmin, zmax) mm. tracker: (x, y, z) mm with reach_mm (mm) and/o
 cone_half_angle_deg (deg). min_joint_distance_deg: between poses (deg). Returns a Plan record:
 q ((poses, dof), rad and mm), targets (kincal.Measurements with the NOMINAL TCP positions),
 status, usable, plan (the program's JSON). Infeasible constraints raise kincal.InputError.)");
+  m.def("compare_plans", &comparePlans, py::arg("model"), py::kw_only(),
+        py::arg("pose_counts") = PlanningComparisonOptions().pose_counts,
+        py::arg("trials") = 10, py::arg("seed") = 1, py::arg("noise") = "gaussian:0.05",
+        py::arg("validation_poses") = 300, py::arg("criterion") = "d",
+        py::arg("start") = "greedy", py::arg("candidates") = 2000, py::arg("box") = py::none(),
+        py::arg("tracker") = py::none(), py::arg("reach_mm") = py::none(),
+        py::arg("cone_axis") = py::none(), py::arg("cone_half_angle_deg") = py::none(),
+        py::arg("min_joint_distance_deg") = 0.0, py::arg("progress") = py::none(),
+        R"(Planned against random poses in simulation (`kincal plan --compare`).
+
+For each of `trials` true robots, calibrates from N planned and N random poses for each N of
+pose_counts and measures the calibrated models on validation_poses poses against the true
+robot (errors in mm). noise: instrument noise, mm ('gaussian:SIGMA', 'uniform:LO:HI' or
+'none'). The planner's options are plan()'s. progress(done, total) is called after each trial
+(where the program draws its progress bar); the GIL is released meanwhile. Returns a
+PlanComparison record: rows (random and planned mean, rms and max validation errors per N,
+mm), summary (str), planned_poses_matching_30; to_dict() is the program's
+planned_vs_random.json.)");
   m.def("study", &study, py::arg("model"), py::kw_only(), py::arg("seed") = 1,
         py::arg("trials") = 30, py::arg("poses") = 30, py::arg("validation_poses") = 200,
         py::arg("noise") = "uniform:0:1", py::arg("length_error_mm") = 1.0,

@@ -31,7 +31,7 @@ def test_every_public_name_is_in_the_stub_with_a_docstring():
 
 
 @pytest.mark.parametrize("name", ["load_model", "read_measurements", "identification_jacobian",
-                                  "analyze", "evaluate", "simulate", "plan", "study",
+                                  "analyze", "evaluate", "simulate", "plan", "compare_plans", "study",
                                   "compensate", "calibrate"])
 def test_docstrings_state_units_and_the_stub_has_the_keywords(name):
     function = getattr(kincal, name)

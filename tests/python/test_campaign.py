@@ -85,3 +85,17 @@ def test_study_progress_can_stop_it(paper_model):
                      validation_poses=30)
     with pytest.raises(TypeError, match="progress: not callable"):
         kincal.study(paper_model, progress=3, planning=False, trials=1)
+
+
+def test_compare_plans_equals_the_program(cli, tmp_path, json_close):
+    model = kincal.load_model("irb140")
+    cli("plan", "--model", "irb140", "--compare", "--out", tmp_path / "cmp", "--trials", "2",
+        "--pose-counts", "10,12", "--candidates", "120", "--validation-poses", "40", "--quiet")
+    import json
+    theirs = json.loads((tmp_path / "cmp" / "planned_vs_random.json").read_text())
+    calls = []
+    ours = kincal.compare_plans(model, trials=2, pose_counts=[10, 12], candidates=120,
+                                validation_poses=40, progress=lambda d, t: calls.append((d, t)))
+    json_close(ours.to_dict(), theirs)
+    assert calls[-1] == (2, 2)
+    assert len(ours.rows) == 2 and ours.rows[0].planned_mean_mm > 0
