@@ -225,10 +225,6 @@ void warnPython(const std::string& message) {
   }
 }
 
-}  // namespace kincal::python
-
-namespace kincal::python {
-
 py::object record(const char* kind, const py::object& fields, const py::dict& arrays) {
   static py::handle record_type =
       py::object(py::module_::import("kincal._records").attr("Record")).release();

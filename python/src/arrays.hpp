@@ -60,16 +60,12 @@ py::array_t<double> toArray(const std::vector<double>& values);
 /// A JSON document as Python objects: dicts, lists, str, int, float, bool and None.
 py::object toPython(const nlohmann::json& document);
 
-/// Issues a Python UserWarning with `message` (kincal: warnings the CLI prints to stderr).
-void warnPython(const std::string& message);
-
-}  // namespace kincal::python
-
-namespace kincal::python {
-
 /// A kincal._records.Record of kind `kind` (the class name shown by repr) over the JSON-like
 /// `fields` (to_dict() returns them) and the extra attributes `arrays` (numpy arrays and other
 /// objects that are not part of the JSON).
 py::object record(const char* kind, const py::object& fields, const py::dict& arrays = py::dict());
+
+/// Issues a Python UserWarning with `message` (kincal: warnings the CLI prints to stderr).
+void warnPython(const std::string& message);
 
 }  // namespace kincal::python
