@@ -49,6 +49,8 @@ if ! stage "build and test" build_and_test; then
 fi
 if grep -q '^KINCAL_BUILD_PYTHON:BOOL=ON' "$build/CMakeCache.txt"; then
   stage "Python module (pytest)" bash scripts/test-python.sh "$build" || true
+else
+  echo "=== Python module not built in $build (KINCAL_BUILD_PYTHON is off): no pytest stage"
 fi
 if [ "${KINCAL_SANITIZE:-1}" != 0 ]; then
   stage "tests under ASan and UBSan" bash scripts/sanitize.sh || true
