@@ -313,7 +313,8 @@ The options are the kincal program's: angle_unit ('deg' or 'rad') and length_uni
 'm') for columns without a unit suffix; orientation ('rpy', 'quaternion', 'axis-angle' or
 'matrix') for rx, ry, rz columns; sigma_position_mm and sigma_orientation_deg for rows that state
 none; rename {file header: kincal header}; instruments {name: position_mm or (position_mm,
-orientation_deg)}. Suspicious rows are issued as UserWarning; a file that cannot be used raises
+orientation_deg)}. Names of a `target` column must be in model.targets (add them with
+Model.with_target). Suspicious rows are issued as UserWarning; a file that cannot be used raises
 kincal.InputError('file:line: ...').)");
 }
 

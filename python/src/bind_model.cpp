@@ -168,6 +168,18 @@ Returns T_world_tcp, shape (4, 4) or (n, 4, 4), translation in mm.)")
 
 errors: shape (len(parameters),) in mm and rad, or a dict {parameter name: value}.)")
       .def(
+          "with_target",
+          [](const KinematicModel& self, const std::string& name, const py::object& offset) {
+            const Eigen::Vector3d offset_mm =
+                offset.is_none() ? Eigen::Vector3d::Zero()
+                                 : Eigen::Vector3d(vectorArgument(offset, "offset_tcp_mm", 3, "x, y, z in mm, TCP frame"));
+            return withTarget(self, name, offset_mm);
+          },
+          py::arg("name"), py::arg("offset_tcp_mm") = py::none(),
+          R"(The model with a target `name` on the flange (an SMR on a nest): a row target.<name> of three translations (mm, in the TCP frame, starting at offset_tcp_mm), free to identify.
+
+Measurement files whose `target` column names it can then be read for this model.)")
+      .def(
           "save", [](const KinematicModel& self, const std::string& path) { writeModelYaml(self, path); },
           py::arg("path"), "Writes the model as YAML (mm, deg), atomically.")
       .def("to_yaml", &modelToYaml, "The model as YAML text (mm, deg).")

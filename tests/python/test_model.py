@@ -126,3 +126,15 @@ def test_load_model_errors_are_the_programs(cli, tmp_path):
 def test_lint_warnings_are_python_warnings():
     with pytest.warns(UserWarning, match="kincal: irb140-paper: .*parallel"):
         kincal.load_model("irb140-paper")
+
+
+def test_with_target_adds_a_free_offset(paper_model):
+    m = paper_model.with_target("smr1", offset_tcp_mm=[10.0, 0.0, 5.0])
+    assert m.targets == ["smr1"] and "target.smr1.x" in m.free_parameters
+    q = np.random.default_rng(9).uniform(-1, 1, (3, 6))
+    T = m.fk(q)
+    p = m.fk(q, target="smr1")[:, :3, 3]
+    np.testing.assert_allclose(p, T[:, :3, 3] + np.einsum("nij,j->ni", T[:, :3, :3], [10, 0, 5]),
+                               atol=1e-9)
+    with pytest.raises(kincal.InputError):
+        m.with_target("smr1")
