@@ -8,7 +8,7 @@
 # an extension built with ASan cannot be loaded by an interpreter built without it.
 if(NOT DEFINED Python3_EXECUTABLE)
   find_program(KINCAL_PATH_PYTHON3 NAMES python3 NO_CACHE)
-  foreach(candidate IN ITEMS ${KINCAL_PATH_PYTHON3} /usr/bin/python3)
+  foreach(candidate IN ITEMS /usr/bin/python3 ${KINCAL_PATH_PYTHON3})
     if(EXISTS "${candidate}")
       execute_process(COMMAND "${candidate}" -c "import numpy" RESULT_VARIABLE numpy_missing
                       OUTPUT_QUIET ERROR_QUIET)
