@@ -33,8 +33,13 @@ echo "kincal: Python package installed into $site/kincal for $python"
 
 # The interpreter a fresh login shell calls python3 (HOME kept: pyenv is set up from it).
 login_python="$(env -i HOME="$HOME" bash -lc 'command -v python3' 2>/dev/null | tail -1 || true)"
+seen=""
 for candidate in "$login_python" "$(command -v python3 || true)"; do
-  [ -n "$candidate" ] || continue
+  [ -n "$candidate" ] && [ "$candidate" != "$seen" ] || continue
+  seen="$candidate"
+  target="$("$candidate" -c "import sysconfig; print(sysconfig.get_path('purelib'))")"
+  # A kincal.pth of an earlier install is replaced: what the interpreter has of its own decides.
+  rm -f "$target/kincal.pth"
   if "$candidate" -c "import kincal" >/dev/null 2>&1; then continue; fi
   ours="$("$python" -c "import sysconfig; print(sysconfig.get_config_var('EXT_SUFFIX'))")"
   theirs="$("$candidate" -c "import sysconfig; print(sysconfig.get_config_var('EXT_SUFFIX'))")"
@@ -43,7 +48,6 @@ for candidate in "$login_python" "$(command -v python3 || true)"; do
          "use $python, or configure with -DPython3_EXECUTABLE=$candidate (it needs numpy)" >&2
     continue
   fi
-  target="$("$candidate" -c "import sysconfig; print(sysconfig.get_path('purelib'))")"
   {
     echo "# kincal: written by scripts/install-python.sh; the kincal package, built for $python"
     echo "$site"
