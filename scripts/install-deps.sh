@@ -9,6 +9,7 @@ packages=(
   libceres-dev liburdfdom-dev
   liblapacke-dev libopenblas-dev
   gnuplot-nox
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
   clang libclang-rt-14-dev
 )
 
