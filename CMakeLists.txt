@@ -87,6 +87,7 @@ add_library(kincal
   src/io/builtin_models.cpp
   src/identify/uncertainty.cpp
   src/identify/cross_validation.cpp
+  src/identify/model_selection.cpp
   src/identify/frame_registration.cpp
   src/campaign/study.cpp
   src/io/atomic_file.cpp

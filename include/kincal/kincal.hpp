@@ -38,6 +38,7 @@
 #include "kincal/identify/frame_registration.hpp"
 #include "kincal/identify/identifiability.hpp"
 #include "kincal/identify/levenberg_marquardt.hpp"
+#include "kincal/identify/model_selection.hpp"
 #include "kincal/identify/observability.hpp"
 #include "kincal/identify/uncertainty.hpp"
 

@@ -1,28 +1,41 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
+#include "kincal/input_error.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
 
 namespace kincal {
+namespace {
 
-void CalibrationRunOptions::validate() const {
-  analysis.validate();
-  solver.validate();
+// The analysis has already kept the condition number below its threshold; the solver's own
+// check is there for direct callers, and must not refuse what the analysis accepted.
+SolverOptions solverFor(const CalibrationRunOptions& options, double condition_limit) {
+  SolverOptions solver = options.solver;
+  solver.max_condition = std::max(solver.max_condition, 1e3 * condition_limit);
+  return solver;
 }
 
-CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet& data,
-                              const std::vector<int>& candidates,
-                              const CalibrationRunOptions& options,
-                              const Eigen::VectorXd& initial_error) {
-  options.validate();
-  const Eigen::VectorXd start =
-      initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
-  // The analysis has already kept the condition number below its threshold; the solver's own
-  // check is there for direct callers, and must not refuse what the analysis accepted.
-  SolverOptions solver = options.solver;
-  solver.max_condition =
-      std::max(solver.max_condition, 1e3 * options.analysis.condition_threshold);
+// `second` continues `first`: its history is appended and its iterations counted.
+void chainStages(const CalibrationResult& first, CalibrationResult& second) {
+  second.initial = first.initial;
+  std::vector<IterationRecord> history = first.history;
+  const int offset = history.empty() ? 0 : history.back().iteration;
+  for (size_t i = 1; i < second.history.size(); ++i) {
+    IterationRecord h = second.history[i];
+    h.iteration += offset;
+    history.push_back(h);
+  }
+  second.history = std::move(history);
+  second.iterations += first.iterations;
+}
+
+// The paper's rule: analysis, solve, and optionally re-analysis at the estimate and re-solve.
+CalibrationRun runPaperRule(const KinematicModel& model, const MeasurementSet& data,
+                            const std::vector<int>& candidates,
+                            const CalibrationRunOptions& options, const Eigen::VectorXd& start) {
+  const SolverOptions solver = solverFor(options, options.analysis.condition_threshold);
   CalibrationRun run;
   run.nominal_analysis = analyzeIdentifiability(model, weightedJacobian(model, data, start),
                                                 candidates, options.analysis);
@@ -37,24 +50,106 @@ CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet&
   // solved from the start again, with the set the estimate's geometry supports.
   Eigen::VectorXd restart = run.result.error;
   for (int k : at_estimate.removed) restart[k] = start[k];
-  CalibrationResult second =
-      calibrate(model, data, at_estimate.identifiable, solver, restart);
+  CalibrationResult second = calibrate(model, data, at_estimate.identifiable, solver, restart);
   if (!second.usable()) return run;
-  second.initial = run.result.initial;
-  std::vector<IterationRecord> history = run.result.history;
-  const int offset = history.empty() ? 0 : history.back().iteration;
-  for (size_t i = 1; i < second.history.size(); ++i) {
-    IterationRecord h = second.history[i];
-    h.iteration += offset;
-    history.push_back(h);
-  }
-  second.history = std::move(history);
-  second.iterations += run.result.iterations;
+  chainStages(run.result, second);
   second.message += " (second stage, after re-analysis at the estimate)";
   run.analysis = std::move(at_estimate);
   run.result = std::move(second);
   run.stages = 2;
   return run;
+}
+
+// The elimination path cut after `removed` steps: the analysis of the chosen set.
+IdentifiabilityResult cutPath(const IdentifiabilityResult& path, const CandidateModel& chosen) {
+  IdentifiabilityResult out = path;
+  out.steps.resize(static_cast<size_t>(chosen.removed));
+  out.removed.resize(static_cast<size_t>(chosen.removed));
+  out.identifiable = chosen.parameters;
+  out.condition_final = chosen.condition;
+  out.reached_threshold = true;
+  char condition[32];
+  std::snprintf(condition, sizeof condition, "%.3g", chosen.condition);
+  out.message = std::to_string(chosen.parameters.size()) + " of " +
+                std::to_string(path.candidates.size()) +
+                " parameters chosen by cross-validation from " + std::to_string(path.equations) +
+                " equations; k(J) " + condition;
+  return out;
+}
+
+// Cross-validated choice of the set, then the chosen set solved from the start.
+CalibrationRun runSelection(const KinematicModel& model, const MeasurementSet& data,
+                            const std::vector<int>& candidates,
+                            const CalibrationRunOptions& options, const Eigen::VectorXd& start) {
+  ModelSelectionOptions selection_options;
+  selection_options.analysis = options.analysis;
+  selection_options.solver = options.solver;
+  selection_options.redundancy_condition =
+      std::max(options.redundancy_condition, 10.0 * options.analysis.condition_threshold);
+  selection_options.reanalyze_at_estimate = options.reanalyze_at_estimate;
+  CalibrationRun run;
+  run.selection = selectModel(model, data, candidates, selection_options, start);
+  const ModelSelection& s = *run.selection;
+  if (!s.ok) {
+    run.analysis = s.path;
+    run.nominal_analysis = s.path;
+    run.result.status = SolverStatus::kInvalidProblem;
+    run.result.message = "no parameter set could be chosen: " + s.message;
+    run.result.error = start;
+    return run;
+  }
+  const CandidateModel& chosen = s.candidates[static_cast<size_t>(s.chosen)];
+  run.analysis = cutPath(s.path, chosen);
+  run.nominal_analysis = run.analysis;
+  const SolverOptions solver = solverFor(options, options.redundancy_condition);
+  run.result = calibrate(model, data, chosen.parameters, solver, start);
+  if (!run.result.usable()) {
+    // Solved from the start it failed; the selection's fit (warm-started) did not.
+    CalibrationResult warm = calibrate(model, data, chosen.parameters, solver, chosen.error);
+    if (warm.usable()) {
+      chainStages(run.result, warm);
+      run.result = std::move(warm);
+    }
+  }
+  return run;
+}
+
+}  // namespace
+
+std::string parameterSelectionName(ParameterSelection selection) {
+  return selection == ParameterSelection::kPaper ? "paper" : "cv";
+}
+
+bool parseParameterSelection(const std::string& text, ParameterSelection* out) {
+  if (text == "paper") {
+    *out = ParameterSelection::kPaper;
+  } else if (text == "cv") {
+    *out = ParameterSelection::kCrossValidation;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+void CalibrationRunOptions::validate() const {
+  analysis.validate();
+  solver.validate();
+  if (!(redundancy_condition > 1.0)) {
+    throw InputError("the redundancy condition number must be above 1");
+  }
+}
+
+CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet& data,
+                              const std::vector<int>& candidates,
+                              const CalibrationRunOptions& options,
+                              const Eigen::VectorXd& initial_error) {
+  options.validate();
+  const Eigen::VectorXd start =
+      initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
+  if (options.selection == ParameterSelection::kCrossValidation) {
+    return runSelection(model, data, candidates, options, start);
+  }
+  return runPaperRule(model, data, candidates, options, start);
 }
 
 }  // namespace kincal

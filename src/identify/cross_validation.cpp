@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <sstream>
 
@@ -126,46 +127,117 @@ Eigen::Isometry3d predictTargetPose(const FittedModel& fitted, const Measurement
   return forwardKinematics(fitted.model, m.q, fitted.error, m.target);
 }
 
+std::vector<int> configurationGroups(const MeasurementSet& data) {
+  const int m = data.size();
+  // Union-find over the measurements: joined by equal joint values and by equal labels.
+  std::vector<int> parent(static_cast<size_t>(m));
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&parent](int i) {
+    while (parent[static_cast<size_t>(i)] != i) {
+      parent[static_cast<size_t>(i)] = parent[static_cast<size_t>(parent[static_cast<size_t>(i)])];
+      i = parent[static_cast<size_t>(i)];
+    }
+    return i;
+  };
+  const auto join = [&](int a, int b) {
+    a = root(a);
+    b = root(b);
+    if (a != b) parent[static_cast<size_t>(std::max(a, b))] = std::min(a, b);
+  };
+  std::map<std::vector<double>, int> by_joints;
+  std::map<std::string, int> by_label;
+  for (int i = 0; i < m; ++i) {
+    const Measurement& meas = data.measurements[static_cast<size_t>(i)];
+    const std::vector<double> q(meas.q.data(), meas.q.data() + meas.q.size());
+    const auto joints = by_joints.emplace(q, i);
+    if (!joints.second) join(joints.first->second, i);
+    if (meas.pose.empty()) continue;
+    const auto label = by_label.emplace(meas.pose, i);
+    if (!label.second) join(label.first->second, i);
+  }
+  std::vector<int> group_of(static_cast<size_t>(m), -1);
+  std::vector<int> number_of_root(static_cast<size_t>(m), -1);
+  int groups = 0;
+  for (int i = 0; i < m; ++i) {
+    int& number = number_of_root[static_cast<size_t>(root(i))];
+    if (number < 0) number = groups++;
+    group_of[static_cast<size_t>(i)] = number;
+  }
+  return group_of;
+}
+
+int groupCount(const std::vector<int>& group_of) {
+  int count = 0;
+  for (int g : group_of) count = std::max(count, g + 1);
+  return count;
+}
+
+std::vector<std::vector<int>> groupMembers(const std::vector<int>& group_of) {
+  std::vector<std::vector<int>> members(static_cast<size_t>(groupCount(group_of)));
+  for (size_t i = 0; i < group_of.size(); ++i) {
+    members[static_cast<size_t>(group_of[i])].push_back(static_cast<int>(i));
+  }
+  return members;
+}
+
 std::vector<std::vector<int>> crossValidationFolds(int pose_count,
                                                    const CrossValidationOptions& options) {
+  std::vector<int> each_alone(static_cast<size_t>(std::max(pose_count, 0)));
+  std::iota(each_alone.begin(), each_alone.end(), 0);
+  return crossValidationFolds(each_alone, options);
+}
+
+std::vector<std::vector<int>> crossValidationFolds(const std::vector<int>& group_of,
+                                                   const CrossValidationOptions& options) {
   options.validate();
-  if (pose_count < 2) {
-    throw InputError("cross-validation needs at least 2 poses (got " + std::to_string(pose_count) +
-                     ")");
+  const std::vector<std::vector<int>> members = groupMembers(group_of);
+  const int groups = static_cast<int>(members.size());
+  const bool grouped = groups < static_cast<int>(group_of.size());
+  const std::string unit = grouped ? " configurations" : " poses";
+  if (groups < 2) {
+    throw InputError("cross-validation needs at least 2" + unit + " (got " +
+                     std::to_string(groups) + ")");
   }
-  std::vector<std::vector<int>> folds;
+  // Folds of group numbers, then each expanded to its measurements.
+  std::vector<std::vector<int>> group_folds;
   switch (options.scheme) {
     case CrossValidationScheme::kLeaveOneOut:
-      for (int i = 0; i < pose_count; ++i) folds.push_back({i});
-      return folds;
+      for (int g = 0; g < groups; ++g) group_folds.push_back({g});
+      break;
     case CrossValidationScheme::kHoldOut: {
       const int held = std::clamp(
-          static_cast<int>(std::lround(options.holdout_fraction * pose_count)), 1, pose_count - 1);
-      const std::vector<int> order = shuffledIndices(pose_count, options.seed);
-      std::vector<int> fold(order.begin(), order.begin() + held);
-      std::sort(fold.begin(), fold.end());
-      folds.push_back(std::move(fold));
-      return folds;
+          static_cast<int>(std::lround(options.holdout_fraction * groups)), 1, groups - 1);
+      const std::vector<int> order = shuffledIndices(groups, options.seed);
+      group_folds.emplace_back(order.begin(), order.begin() + held);
+      break;
     }
     case CrossValidationScheme::kKFold: {
-      if (options.folds > pose_count) {
+      if (options.folds > groups) {
         throw InputError("cross-validation: " + std::to_string(options.folds) +
-                         " folds asked for " + std::to_string(pose_count) +
-                         " poses; use at most one fold per pose");
+                         " folds asked for " + std::to_string(groups) + unit +
+                         "; use at most one fold per" + (grouped ? " configuration" : " pose"));
       }
-      const std::vector<int> order = shuffledIndices(pose_count, options.seed);
+      const std::vector<int> order = shuffledIndices(groups, options.seed);
       const int k = options.folds;
       int start = 0;
       for (int f = 0; f < k; ++f) {
-        // The first (m mod k) folds take one pose more.
-        const int size = pose_count / k + (f < pose_count % k ? 1 : 0);
-        std::vector<int> fold(order.begin() + start, order.begin() + start + size);
-        std::sort(fold.begin(), fold.end());
-        folds.push_back(std::move(fold));
+        // The first (groups mod k) folds take one group more.
+        const int size = groups / k + (f < groups % k ? 1 : 0);
+        group_folds.emplace_back(order.begin() + start, order.begin() + start + size);
         start += size;
       }
-      return folds;
+      break;
     }
+  }
+  std::vector<std::vector<int>> folds;
+  for (const std::vector<int>& group_fold : group_folds) {
+    std::vector<int> fold;
+    for (int g : group_fold) {
+      const std::vector<int>& rows = members[static_cast<size_t>(g)];
+      fold.insert(fold.end(), rows.begin(), rows.end());
+    }
+    std::sort(fold.begin(), fold.end());
+    folds.push_back(std::move(fold));
   }
   return folds;
 }
@@ -179,7 +251,9 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
   CrossValidationResult result;
   result.scheme = options.scheme;
   result.pose_count = data.size();
-  const std::vector<std::vector<int>> folds = crossValidationFolds(data.size(), options);
+  const std::vector<int> group_of = configurationGroups(data);
+  result.group_count = groupCount(group_of);
+  const std::vector<std::vector<int>> folds = crossValidationFolds(group_of, options);
   result.fold_count = static_cast<int>(folds.size());
   result.has_before = before.has_value();
 
@@ -255,8 +329,11 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
   const int succeeded = result.fold_count - result.failed_folds;
   std::ostringstream msg;
   msg.precision(4);
-  msg << crossValidationSchemeName(options.scheme) << " over " << result.pose_count
-      << " poses: " << succeeded << " of " << result.fold_count << " folds fitted";
+  msg << crossValidationSchemeName(options.scheme) << " over " << result.pose_count << " poses";
+  if (result.group_count < result.pose_count) {
+    msg << " in " << result.group_count << " configurations (held out whole)";
+  }
+  msg << ": " << succeeded << " of " << result.fold_count << " folds fitted";
   if (succeeded == 0) {
     result.status = CrossValidationStatus::kAllFoldsFailed;
     msg << "; no held-out errors";
@@ -290,8 +367,16 @@ std::string CrossValidationResult::briefReport() const {
 FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<int>& candidates,
                                const IdentifiabilityOptions& identifiability,
                                const SolverOptions& solver, const Eigen::VectorXd& initial_error) {
-  identifiability.validate();
-  solver.validate();
+  CalibrationRunOptions options;
+  options.analysis = identifiability;
+  options.solver = solver;
+  return makeCalibrationFit(model, candidates, options, initial_error);
+}
+
+FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<int>& candidates,
+                               const CalibrationRunOptions& options,
+                               const Eigen::VectorXd& initial_error) {
+  options.validate();
   const Eigen::VectorXd start =
       initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
   if (start.size() != parameterCount(model)) {
@@ -299,13 +384,10 @@ FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<in
                      std::to_string(start.size()) + " entries, the model " +
                      std::to_string(parameterCount(model)) + " parameters");
   }
-  return [model, candidates, identifiability, solver, start](const MeasurementSet& training) {
+  return [model, candidates, options, start](const MeasurementSet& training) {
     FittedModel fitted;
     fitted.model = model;
     fitted.error = start;
-    CalibrationRunOptions options;
-    options.analysis = identifiability;
-    options.solver = solver;
     const CalibrationRun run = runCalibration(model, training, candidates, options, start);
     const IdentifiabilityResult& analysis = run.analysis;
     if (analysis.identifiable.empty()) {
@@ -317,7 +399,8 @@ FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<in
     fitted.message = statusName(calibration.status) + " after " +
                      std::to_string(calibration.iterations) + " iterations, " +
                      std::to_string(analysis.identifiable.size()) + " of " +
-                     std::to_string(analysis.candidates.size()) + " parameters identified";
+                     std::to_string(analysis.candidates.size()) + " parameters " +
+                     (run.selection ? "chosen by cross-validation" : "identified");
     if (!fitted.ok) fitted.message += ": " + calibration.message;
     if (fitted.ok) fitted.error = calibration.error;
     return fitted;
@@ -330,6 +413,8 @@ nlohmann::json toJson(const CrossValidationResult& result) {
   out["status"] = crossValidationStatusName(result.status);
   out["message"] = result.message;
   out["pose_count"] = result.pose_count;
+  out["group_count"] = result.group_count;
+  out["folds_hold_out"] = "whole configurations (rows with the same joint values or pose label)";
   out["fold_count"] = result.fold_count;
   out["failed_folds"] = result.failed_folds;
   out["before"] = result.has_before ? toJson(result.before) : nlohmann::json(nullptr);

@@ -880,7 +880,10 @@ class CsvParser {
     for (size_t i = 0; i < fields.size(); ++i) {
       const Column& column = columns_[i];
       const std::string& field = fields[i];
-      if (column.kind == ColumnKind::kPose) continue;
+      if (column.kind == ColumnKind::kPose) {
+        m.pose = field;
+        continue;
+      }
       if (column.kind == ColumnKind::kInstrument) {
         instrument = field;
         continue;

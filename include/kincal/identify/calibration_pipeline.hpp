@@ -5,23 +5,51 @@
 // offsets look redundant), so after a first solve the analysis is repeated at the estimate and,
 // when it keeps a different set, the problem is solved again from there.
 //
+// This is the one place that decides the stages of a calibration. Which parameters are
+// identified is chosen by one of two rules:
+//  - kPaper: the paper's elimination loop, remove while k(J) > condition_threshold;
+//  - kCrossValidation: every prefix of the elimination path is fitted and the one that best
+//    predicts configurations it did not see is kept (model_selection.hpp).
+//
 //   CalibrationRun run = runCalibration(model, data, defaultFreeParameters(model), {}, {});
 //   if (run.result.usable()) KinematicModel calibrated = withCorrections(model, run.result.error);
+//   CalibrationRunOptions cv;
+//   cv.selection = ParameterSelection::kCrossValidation;
+//   run = runCalibration(model, data, defaultFreeParameters(model), cv);
+//   run.selection->curveText();  // the candidates and the choice
 #pragma once
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "kincal/identify/identifiability.hpp"
 #include "kincal/identify/levenberg_marquardt.hpp"
+#include "kincal/identify/model_selection.hpp"
 
 namespace kincal {
+
+/// How the parameters to identify are chosen.
+enum class ParameterSelection {
+  kPaper,            ///< remove while k(J) > analysis.condition_threshold (the paper's rule)
+  kCrossValidation,  ///< the prefix of the elimination path with the best held-out estimate
+};
+
+/// "paper" or "cv".
+std::string parameterSelectionName(ParameterSelection selection);
+/// Parses "paper" or "cv".
+bool parseParameterSelection(const std::string& text, ParameterSelection* out);
 
 /// Settings of a calibration run.
 struct CalibrationRunOptions {
   IdentifiabilityOptions analysis;
   SolverOptions solver;
-  /// Repeat the analysis at the estimate and re-solve when the identifiable set changes.
+  /// Repeat the analysis at the estimate and re-solve when the identifiable set changes (for
+  /// kCrossValidation: build the path of candidates at the largest candidate's estimate).
   bool reanalyze_at_estimate = true;
+  ParameterSelection selection = ParameterSelection::kPaper;
+  /// kCrossValidation: a removal above this condition number is an exact redundancy.
+  double redundancy_condition = 1e8;
 
   void validate() const;
 };
@@ -32,10 +60,14 @@ struct CalibrationRun {
   IdentifiabilityResult nominal_analysis;  ///< the first analysis, at the starting geometry
   CalibrationResult result;
   int stages = 1;                          ///< 2 when the estimate's analysis changed the set
+  /// kCrossValidation: the candidates, their scores and the choice. `analysis` is then the
+  /// elimination path cut at the chosen set.
+  std::optional<ModelSelection> selection;
 };
 
 /// Analyses `candidates` on the poses of `data`, identifies the identifiable ones, and, when
-/// asked, repeats the analysis at the estimate. Starts from `initial_error` (zero when empty).
+/// asked, repeats the analysis at the estimate; or, with kCrossValidation, selects the set
+/// (selectModel) and solves it. Starts from `initial_error` (zero when empty).
 CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet& data,
                               const std::vector<int>& candidates,
                               const CalibrationRunOptions& options,

@@ -13,9 +13,13 @@
 //   cv.before.rms_mm;             // the nominal model on the same poses
 //   for (const HeldOutPose& h : cv.poses) { h.pose; h.fold; h.error_mm; }
 //
-// Splitting: the pose indices are shuffled by a generator seeded with `seed` (simulation.hpp's
-// Random, the same on every platform), then cut into contiguous folds whose sizes differ by at
-// most one. Leave-one-out is k-fold with k = m, unshuffled: fold i holds out pose i.
+// Splitting is by configuration: the measurements taken at one robot configuration (the same
+// joint values, or the same `pose` label in the file; e.g. three SMRs on one nest) are one group
+// and are always held out together, since the rows of one configuration share its joint
+// errors and a model fitted to two of them predicts the third too well. The groups are shuffled
+// by a generator seeded with `seed` (random.hpp's Random, the same on every platform), then cut
+// into contiguous folds whose sizes differ by at most one group. Leave-one-out is k-fold with
+// k = number of groups, unshuffled: fold i holds out group i (groups numbered by first row).
 #pragma once
 
 #include <Eigen/Core>
@@ -28,6 +32,7 @@
 
 #include "kincal/measure/error_statistics.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
+#include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/identifiability.hpp"
 #include "kincal/model/kinematic_model.hpp"
 #include "kincal/identify/levenberg_marquardt.hpp"
@@ -119,7 +124,8 @@ struct CrossValidationResult {
   CrossValidationStatus status = CrossValidationStatus::kAllFoldsFailed;
   std::string message;
   CrossValidationScheme scheme = CrossValidationScheme::kKFold;
-  int pose_count = 0;  ///< m
+  int pose_count = 0;   ///< m: measurements (rows of the file)
+  int group_count = 0;  ///< configurations: groups of measurements held out together
   int fold_count = 0;
   int failed_folds = 0;
   std::vector<FoldResult> folds;
@@ -143,15 +149,33 @@ struct CrossValidationResult {
   std::string briefReport() const;
 };
 
-/// The folds of `pose_count` poses: the held-out indices of each fold, ascending. Throws
-/// InputError when the poses cannot be split (fewer than 2, or fewer than k).
+/// The configuration of each measurement of `data`: measurements with the same joint values
+/// (exactly) or the same non-empty `pose` label share a group. Groups are numbered 0, 1, ... in
+/// the order of their first measurement.
+std::vector<int> configurationGroups(const MeasurementSet& data);
+
+/// Number of groups of a configurationGroups() answer (its largest entry + 1).
+int groupCount(const std::vector<int>& group_of);
+
+/// The measurements of each group, ascending, groups in order.
+std::vector<std::vector<int>> groupMembers(const std::vector<int>& group_of);
+
+/// The folds of `pose_count` poses, each pose its own group: the held-out indices of each fold,
+/// ascending. Throws InputError when the poses cannot be split (fewer than 2, or fewer than k).
 std::vector<std::vector<int>> crossValidationFolds(int pose_count,
+                                                   const CrossValidationOptions& options);
+
+/// The folds of measurements grouped by `group_of` (configurationGroups): whole groups are held
+/// out; each fold lists its measurement indices, ascending. Throws InputError when there are
+/// fewer than 2 groups, or fewer groups than k.
+std::vector<std::vector<int>> crossValidationFolds(const std::vector<int>& group_of,
                                                    const CrossValidationOptions& options);
 
 /// Cross-validates `fit` on `data`. `predict` empty: predictTargetPose. `before`, when given,
 /// is a model whose errors on the same held-out poses are reported as `before` (the nominal
 /// model, or the one a calibration started from). Deterministic for given options. Throws
-/// InputError on invalid options or when the poses cannot be split.
+/// InputError on invalid options or when the poses cannot be split. Folds hold out whole
+/// configurations (configurationGroups(data)).
 CrossValidationResult crossValidate(const MeasurementSet& data,
                                     const CrossValidationOptions& options, const FitFunction& fit,
                                     const PredictFunction& predict = PredictFunction(),
@@ -164,6 +188,13 @@ CrossValidationResult crossValidate(const MeasurementSet& data,
 FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<int>& candidates,
                                const IdentifiabilityOptions& identifiability,
                                const SolverOptions& solver,
+                               const Eigen::VectorXd& initial_error = Eigen::VectorXd());
+
+/// The same with the run's options: with ParameterSelection::kCrossValidation the parameter set
+/// is chosen again inside every fold, from the training configurations alone (nested
+/// cross-validation), so that the held-out error includes the cost of choosing.
+FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<int>& candidates,
+                               const CalibrationRunOptions& options,
                                const Eigen::VectorXd& initial_error = Eigen::VectorXd());
 
 /// Scheme, status, message, counts, before / after / training statistics, the folds (indices,

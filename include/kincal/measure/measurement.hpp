@@ -38,6 +38,10 @@ struct Measurement {
       Eigen::Vector3d::Constant(kDefaultSigmaOrientation_rad);
   int target = -1;      ///< index into KinematicModel::targets; -1: the model's TCP
   int source_line = 0;  ///< line in the file it came from (0 when simulated)
+  /// Label of the robot configuration (the file's `pose` column; empty when none). Rows with
+  /// the same label, like rows with the same joint values, are one configuration: held out
+  /// together by cross-validation.
+  std::string pose;
 
   /// Residual rows this measurement contributes: 3, or 6 with orientation.
   int rows() const { return has_orientation ? 6 : 3; }

@@ -1,0 +1,459 @@
+#include "kincal/identify/model_selection.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <fmt/core.h>
+
+#include "kincal/identify/cross_validation.hpp"
+#include "kincal/input_error.hpp"
+#include "kincal/measure/error_statistics.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
+#include "kincal/measure/robust_loss.hpp"
+#include "kincal/model/units.hpp"
+
+namespace kincal {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+nlohmann::json finiteOrNull(double value) {
+  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+// The elimination path: the analysis run down to a single parameter.
+IdentifiabilityResult eliminationPath(const KinematicModel& model, const MeasurementSet& data,
+                                      const std::vector<int>& candidates,
+                                      const ModelSelectionOptions& options,
+                                      const Eigen::VectorXd& error) {
+  IdentifiabilityOptions all_the_way = options.analysis;
+  all_the_way.condition_threshold = 1.0 + 1e-9;
+  return analyzeIdentifiability(model, weightedJacobian(model, data, error), candidates,
+                                all_the_way);
+}
+
+// Steps of the path removed before the set that the rule "remove while k > threshold" keeps.
+int removalsFor(const IdentifiabilityResult& path, double threshold) {
+  int j = 0;
+  while (j < static_cast<int>(path.steps.size()) &&
+         path.steps[static_cast<size_t>(j)].condition_before > threshold) {
+    ++j;
+  }
+  return j;
+}
+
+// The candidate left after the first `removed` steps of the path, in chain order.
+std::vector<int> prefixSet(const IdentifiabilityResult& path, int removed) {
+  std::vector<int> out = path.candidates;
+  for (int j = 0; j < removed; ++j) {
+    const int k = path.steps[static_cast<size_t>(j)].parameter;
+    out.erase(std::remove(out.begin(), out.end(), k), out.end());
+  }
+  return out;
+}
+
+double conditionAfter(const IdentifiabilityResult& path, int removed) {
+  if (removed == 0) return path.condition_initial;
+  return path.steps[static_cast<size_t>(removed - 1)].condition_after;
+}
+
+// The solver may not refuse what the selection considers: only exact redundancies are out.
+SolverOptions solverFor(const ModelSelectionOptions& options) {
+  SolverOptions solver = options.solver;
+  solver.max_condition = std::max(solver.max_condition, 1e3 * options.redundancy_condition);
+  return solver;
+}
+
+// Fits the candidate from `start` and scores it.
+CandidateModel fitCandidate(const KinematicModel& model, const MeasurementSet& data,
+                            const std::vector<int>& group_of, const IdentifiabilityResult& path,
+                            int removed, const SolverOptions& solver,
+                            const Eigen::VectorXd& start) {
+  CandidateModel c;
+  c.removed = removed;
+  c.parameters = prefixSet(path, removed);
+  c.condition = conditionAfter(path, removed);
+  c.exact_loo_rms_mm = kNaN;
+  c.error = start;
+  c.standard_error = Eigen::VectorXd::Zero(start.size());
+  const CalibrationResult fit = calibrate(model, data, c.parameters, solver, start);
+  c.message = statusName(fit.status);
+  if (!fit.usable()) {
+    c.message += ": " + fit.message;
+    c.criterion = kInfinity;
+    c.press_rms_mm = kInfinity;
+    return c;
+  }
+  c.error = fit.error;
+  c.fitted_rms_mm = fit.final.rms_mm;
+  scoreByPress(model, data, group_of, solver.loss, &c);
+  c.ok = std::isfinite(c.criterion);
+  return c;
+}
+
+// Index of the lowest criterion, and of the smallest model within one standard error of it.
+void choose(ModelSelection& s) {
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    const CandidateModel& c = s.candidates[i];
+    if (!c.ok) continue;
+    if (s.best < 0 || c.criterion < s.candidates[static_cast<size_t>(s.best)].criterion) {
+      s.best = static_cast<int>(i);
+    }
+  }
+  if (s.best < 0) return;
+  const CandidateModel& best = s.candidates[static_cast<size_t>(s.best)];
+  const double limit = best.criterion + best.criterion_standard_error;
+  s.chosen = s.best;
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    const CandidateModel& c = s.candidates[i];
+    if (c.ok && c.criterion <= limit &&
+        c.parameters.size() < s.candidates[static_cast<size_t>(s.chosen)].parameters.size()) {
+      s.chosen = static_cast<int>(i);
+    }
+  }
+}
+
+void compareWithPaper(ModelSelection& s) {
+  if (s.chosen < 0 || s.paper < 0) return;
+  const std::vector<int>& chosen = s.candidates[static_cast<size_t>(s.chosen)].parameters;
+  const std::vector<int>& paper = s.candidates[static_cast<size_t>(s.paper)].parameters;
+  for (int k : chosen) {
+    if (std::find(paper.begin(), paper.end(), k) == paper.end()) s.added_vs_paper.push_back(k);
+  }
+  for (int k : paper) {
+    if (std::find(chosen.begin(), chosen.end(), k) == chosen.end()) {
+      s.removed_vs_paper.push_back(k);
+    }
+  }
+}
+
+// Fits candidates down the path from the largest: through the paper's point, then until they
+// are plainly worse. Each starts from the previous solution with the removed parameters back
+// at their starting values.
+void fitCandidates(const KinematicModel& model, const MeasurementSet& data,
+                   const std::vector<int>& group_of, const ModelSelectionOptions& options,
+                   const Eigen::VectorXd& start, const Eigen::VectorXd& largest_start,
+                   ModelSelection& s) {
+  const SolverOptions solver = solverFor(options);
+  const int first = removalsFor(s.path, options.redundancy_condition);
+  const int paper_removed = std::max(first, removalsFor(s.path, options.analysis.condition_threshold));
+  const int last = static_cast<int>(s.path.steps.size());
+  Eigen::VectorXd warm = largest_start;
+  double best = kInfinity;
+  for (int removed = first; removed <= last; ++removed) {
+    if (static_cast<int>(prefixSet(s.path, removed).size()) == 0) break;
+    if (removed > first) {
+      const int k = s.path.steps[static_cast<size_t>(removed - 1)].parameter;
+      warm[k] = start[k];
+    }
+    CandidateModel c = fitCandidate(model, data, group_of, s.path, removed, solver, warm);
+    if (c.ok) {
+      warm = c.error;
+      best = std::min(best, c.criterion);
+    }
+    if (removed == paper_removed) s.paper = static_cast<int>(s.candidates.size());
+    const bool far_worse = !(c.criterion <= options.stop_ratio * best);
+    s.candidates.push_back(std::move(c));
+    if (removed >= paper_removed + options.below_paper && far_worse) break;
+  }
+}
+
+std::string describeChoice(const ModelSelection& s) {
+  if (s.chosen < 0) return "no candidate could be fitted and scored";
+  const CandidateModel& chosen = s.candidates[static_cast<size_t>(s.chosen)];
+  const CandidateModel& best = s.candidates[static_cast<size_t>(s.best)];
+  std::string text = fmt::format(
+      "{} parameters chosen of {} candidate sets ({} to {} parameters): the smallest whose "
+      "estimated held-out error (leave one configuration out, {} configurations) is within one "
+      "standard error of the best ({} parameters, {:.4g} mm)",
+      chosen.parameters.size(), s.candidates.size(), s.candidates.back().parameters.size(),
+      s.candidates.front().parameters.size(), s.group_count, best.parameters.size(),
+      best.press_rms_mm);
+  if (s.paper >= 0) {
+    const CandidateModel& paper = s.candidates[static_cast<size_t>(s.paper)];
+    text += fmt::format("; the paper's rule (k <= {:g}) keeps {} ({:.4g} mm estimated)",
+                        s.paper_threshold, paper.parameters.size(), paper.press_rms_mm);
+  }
+  return text;
+}
+
+}  // namespace
+
+void ModelSelectionOptions::validate() const {
+  analysis.validate();
+  solver.validate();
+  if (!(redundancy_condition > analysis.condition_threshold)) {
+    throw InputError("model selection: the redundancy condition number must be above the "
+                     "threshold of the paper's rule");
+  }
+  if (!(stop_ratio > 1.0) || below_paper < 0) {
+    throw InputError("model selection: stop ratio must be above 1 and below_paper >= 0");
+  }
+}
+
+void scoreByPress(const KinematicModel& model, const MeasurementSet& data,
+                  const std::vector<int>& group_of, const RobustLossSpec& loss,
+                  CandidateModel* candidate) {
+  CandidateModel& c = *candidate;
+  const Eigen::MatrixXd J_all = weightedJacobian(model, data, c.error);
+  Eigen::VectorXd r = weightedResiduals(model, data, c.error);
+  const std::vector<int> offsets = residualRowOffsets(data);
+  const Eigen::Index p = static_cast<Eigen::Index>(c.parameters.size());
+  const Eigen::Index rows = J_all.rows();
+  // Robust weights as the solver applies them at its solution (IRLS): rows of measurement i
+  // times sqrt(rho'(s_i)).
+  Eigen::VectorXd row_weight = Eigen::VectorXd::Ones(rows);
+  for (int i = 0; i < data.size(); ++i) {
+    const int n = data.measurements[static_cast<size_t>(i)].rows();
+    const double s = r.segment(offsets[static_cast<size_t>(i)], n).squaredNorm();
+    row_weight.segment(offsets[static_cast<size_t>(i)], n).setConstant(
+        std::sqrt(robustWeight(loss, s)));
+  }
+  // Columns scaled to unit norm: the same hat matrix, a better conditioned QR.
+  Eigen::MatrixXd A(rows, p);
+  Eigen::VectorXd scale(p);
+  for (Eigen::Index j = 0; j < p; ++j) {
+    A.col(j) = J_all.col(c.parameters[static_cast<size_t>(j)]).cwiseProduct(row_weight);
+    const double norm = A.col(j).norm();
+    scale[j] = norm > 0.0 ? 1.0 / norm : 1.0;
+    A.col(j) *= scale[j];
+  }
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  const Eigen::MatrixXd Q = qr.householderQ() * Eigen::MatrixXd::Identity(rows, p);
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(p).triangularView<Eigen::Upper>();
+  const Eigen::VectorXd rw = r.cwiseProduct(row_weight);
+
+  // Standard errors: (A^T A)^-1 = R^-1 R^-T, unscaled; variance per degree of freedom.
+  const Eigen::Index dof = rows - p;
+  const double variance = dof > 0 ? (rw - Q * (Q.transpose() * rw)).squaredNorm() / dof : kNaN;
+  const Eigen::MatrixXd R_inverse =
+      R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+  for (Eigen::Index j = 0; j < p; ++j) {
+    c.standard_error[c.parameters[static_cast<size_t>(j)]] =
+        std::sqrt(variance * R_inverse.row(j).squaredNorm()) * scale[j];
+  }
+
+  const std::vector<std::vector<int>> members = groupMembers(group_of);
+  std::vector<double> group_loss;
+  double position_sum_mm2 = 0.0, orientation_sum_rad2 = 0.0;
+  int orientation_count = 0;
+  bool finite = true;
+  for (const std::vector<int>& group : members) {
+    std::vector<Eigen::Index> group_rows;
+    for (int i : group) {
+      for (int k = 0; k < data.measurements[static_cast<size_t>(i)].rows(); ++k) {
+        group_rows.push_back(offsets[static_cast<size_t>(i)] + k);
+      }
+    }
+    const Eigen::Index n = static_cast<Eigen::Index>(group_rows.size());
+    Eigen::MatrixXd Qg(n, p);
+    Eigen::VectorXd rg(n);
+    for (Eigen::Index a = 0; a < n; ++a) {
+      Qg.row(a) = Q.row(group_rows[static_cast<size_t>(a)]);
+      rg[a] = rw[group_rows[static_cast<size_t>(a)]];
+    }
+    const Eigen::MatrixXd I_minus_H = Eigen::MatrixXd::Identity(n, n) - Qg * Qg.transpose();
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(I_minus_H);
+    const double smallest_pivot = ldlt.vectorD().minCoeff();
+    if (ldlt.info() != Eigen::Success || !(smallest_pivot > 1e-10)) {
+      finite = false;
+      break;
+    }
+    const Eigen::VectorXd held = ldlt.solve(rg);  // weighted rows, robust weights applied
+    double loss_g = 0.0;
+    Eigen::Index a = 0;
+    for (int i : group) {
+      const Measurement& m = data.measurements[static_cast<size_t>(i)];
+      Eigen::VectorXd e = held.segment(a, m.rows()) / row_weight[group_rows[static_cast<size_t>(a)]];
+      a += m.rows();
+      loss_g += robustCost(loss, e.squaredNorm());
+      for (int k = 0; k < 3; ++k) position_sum_mm2 += std::pow(e[k] * m.sigma(k), 2);
+      if (m.has_orientation) {
+        for (int k = 3; k < 6; ++k) orientation_sum_rad2 += std::pow(e[k] * m.sigma(k), 2);
+        ++orientation_count;
+      }
+    }
+    group_loss.push_back(loss_g);
+  }
+  if (!finite) {
+    c.criterion = kInfinity;
+    c.criterion_standard_error = 0.0;
+    c.press_rms_mm = kInfinity;
+    c.press_orientation_rms_deg = kInfinity;
+    c.message += "; a configuration alone determines a parameter (leverage 1)";
+    return;
+  }
+  const double G = static_cast<double>(group_loss.size());
+  double mean = 0.0;
+  for (double v : group_loss) mean += v / G;
+  double spread = 0.0;
+  for (double v : group_loss) spread += (v - mean) * (v - mean);
+  c.criterion = mean;
+  c.criterion_standard_error = G > 1 ? std::sqrt(spread / (G - 1) / G) : kInfinity;
+  c.press_rms_mm = std::sqrt(position_sum_mm2 / data.size());
+  c.press_orientation_rms_deg =
+      orientation_count > 0 ? std::sqrt(orientation_sum_rad2 / orientation_count) * kRadToDeg
+                            : kNaN;
+}
+
+ModelSelection selectModel(const KinematicModel& model, const MeasurementSet& data,
+                           const std::vector<int>& candidates, const ModelSelectionOptions& options,
+                           const Eigen::VectorXd& initial_error) {
+  options.validate();
+  const Eigen::VectorXd start =
+      initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
+  ModelSelection s;
+  s.measurement_count = data.size();
+  s.paper_threshold = options.analysis.condition_threshold;
+  const std::vector<int> group_of = configurationGroups(data);
+  s.group_count = groupCount(group_of);
+  s.path = eliminationPath(model, data, candidates, options, start);
+  Eigen::VectorXd largest_start = start;
+  if (options.reanalyze_at_estimate && !s.path.candidates.empty()) {
+    const int first = removalsFor(s.path, options.redundancy_condition);
+    const CalibrationResult largest =
+        calibrate(model, data, prefixSet(s.path, first), solverFor(options), start);
+    if (largest.usable()) {
+      s.path = eliminationPath(model, data, candidates, options, largest.error);
+      largest_start = largest.error;
+      const int again = removalsFor(s.path, options.redundancy_condition);
+      for (int j = 0; j < again; ++j) {
+        const int k = s.path.steps[static_cast<size_t>(j)].parameter;
+        largest_start[k] = start[k];
+      }
+    }
+  }
+  fitCandidates(model, data, group_of, options, start, largest_start, s);
+  choose(s);
+  compareWithPaper(s);
+  s.ok = s.chosen >= 0;
+  s.message = describeChoice(s);
+  return s;
+}
+
+void addExactLeaveOneOut(const KinematicModel& model, const MeasurementSet& data,
+                         const ModelSelectionOptions& options, const std::vector<int>& which,
+                         ModelSelection* selection, const Eigen::VectorXd& initial_error) {
+  const SolverOptions solver = solverFor(options);
+  const Eigen::VectorXd start =
+      initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
+  CrossValidationOptions loo;
+  loo.scheme = CrossValidationScheme::kLeaveOneOut;
+  for (int index : which) {
+    if (index < 0 || index >= static_cast<int>(selection->candidates.size())) continue;
+    CandidateModel& c = selection->candidates[static_cast<size_t>(index)];
+    const std::vector<int> parameters = c.parameters;
+    const FitFunction fit = [&model, parameters, solver, start](const MeasurementSet& training) {
+      FittedModel fitted;
+      fitted.model = model;
+      const CalibrationResult r = calibrate(model, training, parameters, solver, start);
+      fitted.ok = r.usable();
+      fitted.message = r.message;
+      fitted.error = fitted.ok ? r.error : start;
+      return fitted;
+    };
+    const CrossValidationResult cv = crossValidate(data, loo, fit);
+    c.exact_loo_rms_mm = cv.status == CrossValidationStatus::kOk ? cv.after.rms_mm : kNaN;
+  }
+}
+
+std::string ModelSelection::briefReport(const KinematicModel& model) const {
+  std::string out = "parameter set chosen by cross-validation: " + message + "\n";
+  const auto list = [&](const char* label, const std::vector<int>& indices) {
+    if (indices.empty()) return;
+    out += std::string("  ") + label + ":";
+    const CandidateModel& from =
+        candidates[static_cast<size_t>(label[0] == 'a' ? chosen : paper)];
+    for (int k : indices) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+      out += fmt::format(" {} {:+.4g} +- {:.2g} {};", t.parameter_name, from.error[k],
+                         from.standard_error[k], parameterUnit(t.motion));
+    }
+    out += "\n";
+  };
+  if (ok) {
+    list("added against the paper's rule", added_vs_paper);
+    list("removed against the paper's rule (values of the paper's fit)", removed_vs_paper);
+  }
+  return out;
+}
+
+std::string ModelSelection::curveText() const {
+  std::string out = fmt::format(
+      "estimated held-out error by number of parameters (leave one configuration out, {} "
+      "configurations of {} measurements):\n",
+      group_count, measurement_count);
+  out += fmt::format("  {:>6} {:>10} {:>12} {:>14} {:>14} {:>12}  {}\n", "params", "k(J)",
+                     "fitted mm", "held-out mm", "criterion", "exact LOO mm", "");
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const CandidateModel& c = candidates[i];
+    std::string marks;
+    if (static_cast<int>(i) == chosen) marks += " chosen";
+    if (static_cast<int>(i) == best) marks += " lowest";
+    if (static_cast<int>(i) == paper) marks += fmt::format(" paper (k <= {:g})", paper_threshold);
+    out += fmt::format("  {:>6} {:>10.3g} {:>12.4f} {:>14.4f} {:>14.4g} {:>12}  {}\n",
+                       c.parameters.size(), c.condition, c.fitted_rms_mm, c.press_rms_mm,
+                       c.criterion,
+                       std::isfinite(c.exact_loo_rms_mm) ? fmt::format("{:.4f}", c.exact_loo_rms_mm)
+                                                         : std::string("-"),
+                       marks);
+  }
+  return out;
+}
+
+nlohmann::json toJson(const ModelSelection& s, const KinematicModel& model) {
+  const std::vector<std::string> names = parameterNames(model);
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const CandidateModel& c : s.candidates) {
+    nlohmann::json set = nlohmann::json::array();
+    for (int k : c.parameters) set.push_back(names[static_cast<size_t>(k)]);
+    candidates.push_back({{"parameter_count", c.parameters.size()},
+                          {"parameters", set},
+                          {"condition", finiteOrNull(c.condition)},
+                          {"ok", c.ok},
+                          {"message", c.message},
+                          {"fitted_rms_mm", c.fitted_rms_mm},
+                          {"estimated_held_out_rms_mm", finiteOrNull(c.press_rms_mm)},
+                          {"estimated_held_out_orientation_rms_deg",
+                           finiteOrNull(c.press_orientation_rms_deg)},
+                          {"criterion_sigma2", finiteOrNull(c.criterion)},
+                          {"criterion_standard_error_sigma2",
+                           finiteOrNull(c.criterion_standard_error)},
+                          {"exact_loo_rms_mm", finiteOrNull(c.exact_loo_rms_mm)}});
+  }
+  const auto changed = [&](const std::vector<int>& indices, int from) {
+    nlohmann::json out = nlohmann::json::array();
+    if (from < 0) return out;
+    const CandidateModel& c = s.candidates[static_cast<size_t>(from)];
+    for (int k : indices) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+      out.push_back({{"name", t.parameter_name},
+                     {"value", c.error[k]},
+                     {"standard_error", c.standard_error[k]},
+                     {"unit", parameterUnit(t.motion)}});
+    }
+    return out;
+  };
+  return {{"rule", "one standard error: the smallest candidate whose estimated leave-one-"
+                   "configuration-out error is within one standard error of the lowest"},
+          {"estimate", "block PRESS: (I - H_gg)^-1 r_g on the weighted hat matrix at each fit"},
+          {"ok", s.ok},
+          {"message", s.message},
+          {"measurement_count", s.measurement_count},
+          {"group_count", s.group_count},
+          {"paper_threshold", s.paper_threshold},
+          {"best", s.best},
+          {"chosen", s.chosen},
+          {"paper", s.paper},
+          {"candidates", candidates},
+          {"added_vs_paper", changed(s.added_vs_paper, s.chosen)},
+          {"removed_vs_paper", changed(s.removed_vs_paper, s.paper)}};
+}
+
+}  // namespace kincal
