@@ -50,6 +50,7 @@ struct CalibrateOptions {
   std::string scaling = "paper";
   std::string solver = "kincal";
   bool no_reanalyze = false;
+  std::string select = "cv";  ///< --select: how the parameter set is chosen
   SolverOptions solver_options;
   std::vector<std::string> free, fixed, only;
   CsvCliOptions csv;
@@ -144,6 +145,37 @@ nlohmann::json accuracyJson(const MeasurementErrors& before, const MeasurementEr
   return out;
 }
 
+// ---- Parameter-set selection (--select) ---------------------------------------------------
+
+/// --select: cv (default) or paper.
+ParameterSelection selectionFrom(const std::string& text) {
+  ParameterSelection selection = ParameterSelection::kCrossValidation;
+  if (!parseParameterSelection(text, &selection)) {
+    throw InputError("--select '" + text + "' not understood; expected cv or paper");
+  }
+  return selection;
+}
+
+/// Exact leave-one-configuration-out refits of the chosen, the paper's and the largest
+/// candidate, for the curve, when there are few enough configurations for it to be quick.
+void addExactPoints(const KinematicModel& model, const MeasurementSet& data,
+                    const CalibrationRunOptions& run_options, ModelSelection& selection) {
+  constexpr int kMaxConfigurationsForExactPoints = 200;
+  if (selection.group_count > kMaxConfigurationsForExactPoints || !selection.ok) return;
+  ModelSelectionOptions options;
+  options.analysis = run_options.analysis;
+  options.solver = run_options.solver;
+  options.redundancy_condition = run_options.redundancy_condition;
+  addExactLeaveOneOut(model, data, options, {0, selection.chosen, selection.paper}, &selection);
+}
+
+/// What the selection printed: the curve and the choice against the paper's rule.
+void printSelection(const ModelSelection& selection, const KinematicModel& model) {
+  fmt::print("{}{}", selection.curveText(), selection.briefReport(model));
+}
+
+// ---- end of parameter-set selection --------------------------------------------------------
+
 int runCalibrate(CalibrateOptions o) {
   KinematicModel model = loadModelForCli(o.model, o.urdf);
   const CsvOptions csv = toCsvOptions(o.csv);
@@ -231,6 +263,11 @@ int runCalibrate(CalibrateOptions o) {
     candidates = chooseCandidates(none_free, names, o.fixed);
   }
   const int equations = residualRows(data);
+  CalibrationRunOptions run_options;
+  run_options.analysis = analysis_options;
+  run_options.solver = o.solver_options;
+  run_options.reanalyze_at_estimate = !o.no_reanalyze;
+  run_options.selection = selectionFrom(o.select);
   CalibrationRun run;
   CalibrationResult& result = run.result;
   // The analysis at the starting geometry, for the paths that do not run runCalibration (which
@@ -271,11 +308,14 @@ int runCalibrate(CalibrateOptions o) {
     result.parameters = run.analysis.identifiable;
     result.error = start;
   } else {
-    if (o.solver == "kincal") {
-      CalibrationRunOptions run_options;
-      run_options.analysis = analysis_options;
-      run_options.solver = o.solver_options;
-      run_options.reanalyze_at_estimate = !o.no_reanalyze;
+    if (run_options.selection == ParameterSelection::kCrossValidation) {
+      run = runCalibration(model, data, candidates, run_options);
+      addExactPoints(model, data, run_options, *run.selection);
+      printSelection(*run.selection, model);
+      if (o.solver != "kincal" && run.selection->ok) {
+        result = solve(o, model, data, run.analysis.identifiable);
+      }
+    } else if (o.solver == "kincal") {
       run = runCalibration(model, data, candidates, run_options);
       fmt::print("{}", describeIdentifiability(run.nominal_analysis, o.threshold));
       if (run.stages == 2) {
@@ -305,6 +345,8 @@ int runCalibrate(CalibrateOptions o) {
   report["parameters"] = parametersToJson(model);
   if (frames) report["frames"] = toJson(*frames, model);
   report["identifiability"] = toJson(run.analysis);
+  report["parameter_selection"] = parameterSelectionName(run_options.selection);
+  if (run.selection) report["selection"] = toJson(*run.selection, model);
   report["calibration"] = toJson(result, model);
 
   if (!result.usable()) {
@@ -371,8 +413,8 @@ int runCalibrate(CalibrateOptions o) {
 
   if (cv_options && o.solver == "kincal") {
     SolverOptions solver = o.solver_options;
-    const FitFunction calibrated_fit =
-        makeCalibrationFit(model, candidates, analysis_options, solver, start);
+    // With --select cv the choice is made again inside every fold (nested cross-validation).
+    const FitFunction calibrated_fit = makeCalibrationFit(model, candidates, run_options, start);
     const FitFunction frames_fit = makeCalibrationFit(model, frameParameters(model, candidates),
                                                       analysis_options, solver, start);
     FittedModel nominal;
@@ -384,8 +426,11 @@ int runCalibrate(CalibrateOptions o) {
       human.cross_validation_frames_only = crossValidate(data, *cv_options, frames_fit, {}, nominal);
     }
     const CrossValidationResult& cv = *human.cross_validation;
-    std::string line = fmt::format("cross-validation ({}, {} folds), error on held-out poses:",
-                                   crossValidationSchemeName(cv.scheme), cv.fold_count);
+    std::string line = fmt::format(
+        "cross-validation ({}, {} folds of whole configurations: {} configurations, {} "
+        "measurements{}), error on held-out poses:",
+        crossValidationSchemeName(cv.scheme), cv.fold_count, cv.group_count, cv.pose_count,
+        run.selection ? "; nested: the parameter set chosen again inside every fold" : "");
     if (human.cross_validation_frames_only && human.cross_validation_frames_only->usable()) {
       const CrossValidationResult& f = *human.cross_validation_frames_only;
       line += fmt::format(" frames only rms {:.4f} mm, max {:.4f} mm", f.after.rms_mm,
@@ -406,6 +451,7 @@ int runCalibrate(CalibrateOptions o) {
     }
     fmt::print("{}\n", line);
     report["cross_validation"] = toJson(cv);
+    report["cross_validation"]["nested_selection"] = run.selection.has_value();
     if (human.cross_validation_frames_only) {
       report["cross_validation_frames_only"] = toJson(*human.cross_validation_frames_only);
     }
@@ -479,11 +525,18 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
                   "Also write the calibrated model as URDF (corrections in the joint origins)");
   sub->add_option("--export-table", o->export_table,
                   "Also write the parameter table (.md Markdown, .csv CSV)");
-  sub->add_option("--threshold", o->threshold, "Remove parameters while k(J) is above this")
+  sub->add_option("--threshold", o->threshold,
+                  "--select paper: remove parameters while k(J) is above this (--select cv: "
+                  "marks the paper's point on the curve)")
       ->capture_default_str();
   sub->add_option("--scaling", o->scaling, "Column scaling: paper, unit-norm or none")
       ->capture_default_str();
   sub->add_option("--solver", o->solver, "kincal (Levenberg-Marquardt) or ceres")
+      ->capture_default_str();
+  sub->add_option("--select", o->select,
+                  "How the parameter set is chosen: cv (the prefix of the elimination path with "
+                  "the lowest estimated held-out error, one-standard-error rule) or paper "
+                  "(remove while k(J) > --threshold)")
       ->capture_default_str();
   sub->add_flag("--no-reanalyze", o->no_reanalyze,
                 "Keep the identifiable set found at the nominal geometry (no second stage)");

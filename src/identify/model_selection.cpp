@@ -97,8 +97,25 @@ CandidateModel fitCandidate(const KinematicModel& model, const MeasurementSet& d
   return c;
 }
 
-// Index of the lowest criterion, and of the smallest model within one standard error of it.
-void choose(ModelSelection& s) {
+// Whether `c` is within one standard error of `best`: paired, the standard error of the mean
+// of the per-configuration differences.
+bool withinOneStandardError(const CandidateModel& c, const CandidateModel& best, bool paired) {
+  if (!paired || c.group_loss.size() != best.group_loss.size() || c.group_loss.size() < 2) {
+    return c.criterion <= best.criterion + best.criterion_standard_error;
+  }
+  const double G = static_cast<double>(c.group_loss.size());
+  double mean = 0.0;
+  for (size_t g = 0; g < c.group_loss.size(); ++g) mean += (c.group_loss[g] - best.group_loss[g]) / G;
+  double spread = 0.0;
+  for (size_t g = 0; g < c.group_loss.size(); ++g) {
+    spread += std::pow(c.group_loss[g] - best.group_loss[g] - mean, 2);
+  }
+  return mean <= std::sqrt(spread / (G - 1) / G);
+}
+
+// Index of the lowest criterion, and the one the rule chooses among those within one standard
+// error of it.
+void choose(ModelSelection& s, const ModelSelectionOptions& options) {
   for (size_t i = 0; i < s.candidates.size(); ++i) {
     const CandidateModel& c = s.candidates[i];
     if (!c.ok) continue;
@@ -107,13 +124,24 @@ void choose(ModelSelection& s) {
     }
   }
   if (s.best < 0) return;
-  const CandidateModel& best = s.candidates[static_cast<size_t>(s.best)];
-  const double limit = best.criterion + best.criterion_standard_error;
   s.chosen = s.best;
+  if (options.rule == SelectionRule::kLowest) return;
+  if (options.rule == SelectionRule::kPaperUnlessOneStandardErrorWorse) {
+    if (s.paper >= 0 && s.candidates[static_cast<size_t>(s.paper)].ok &&
+        withinOneStandardError(s.candidates[static_cast<size_t>(s.paper)],
+                               s.candidates[static_cast<size_t>(s.best)],
+                               options.paired_standard_error)) {
+      s.chosen = s.paper;
+    }
+    return;
+  }
+  const bool smallest = options.rule == SelectionRule::kSmallestWithinOneStandardError;
+  const CandidateModel& best = s.candidates[static_cast<size_t>(s.best)];
   for (size_t i = 0; i < s.candidates.size(); ++i) {
     const CandidateModel& c = s.candidates[i];
-    if (c.ok && c.criterion <= limit &&
-        c.parameters.size() < s.candidates[static_cast<size_t>(s.chosen)].parameters.size()) {
+    if (!c.ok || !withinOneStandardError(c, best, options.paired_standard_error)) continue;
+    const size_t size = s.candidates[static_cast<size_t>(s.chosen)].parameters.size();
+    if (smallest ? c.parameters.size() < size : c.parameters.size() > size) {
       s.chosen = static_cast<int>(i);
     }
   }
@@ -164,16 +192,33 @@ void fitCandidates(const KinematicModel& model, const MeasurementSet& data,
   }
 }
 
+const char* ruleText(SelectionRule rule) {
+  switch (rule) {
+    case SelectionRule::kLargestWithinOneStandardError:
+      return "largest whose";
+    case SelectionRule::kSmallestWithinOneStandardError:
+      return "smallest whose";
+    case SelectionRule::kLowest:
+      return "lowest";
+    case SelectionRule::kPaperUnlessOneStandardErrorWorse:
+      return "paper's set unless it is worse than the lowest by more than one standard error; "
+             "then the lowest:";
+  }
+  return "";
+}
+
 std::string describeChoice(const ModelSelection& s) {
   if (s.chosen < 0) return "no candidate could be fitted and scored";
   const CandidateModel& chosen = s.candidates[static_cast<size_t>(s.chosen)];
   const CandidateModel& best = s.candidates[static_cast<size_t>(s.best)];
   std::string text = fmt::format(
-      "{} parameters chosen of {} candidate sets ({} to {} parameters): the smallest whose "
-      "estimated held-out error (leave one configuration out, {} configurations) is within one "
-      "standard error of the best ({} parameters, {:.4g} mm)",
+      "{} parameters chosen of {} candidate sets ({} to {} parameters): the {} estimated "
+      "held-out error (leave one configuration out, {} configurations){} ({} parameters, {:.4g} "
+      "mm)",
       chosen.parameters.size(), s.candidates.size(), s.candidates.back().parameters.size(),
-      s.candidates.front().parameters.size(), s.group_count, best.parameters.size(),
+      s.candidates.front().parameters.size(), ruleText(s.rule), s.group_count,
+      s.rule == SelectionRule::kLowest ? "" : " is within one standard error of the lowest",
+      best.parameters.size(),
       best.press_rms_mm);
   if (s.paper >= 0) {
     const CandidateModel& paper = s.candidates[static_cast<size_t>(s.paper)];
@@ -295,6 +340,7 @@ void scoreByPress(const KinematicModel& model, const MeasurementSet& data,
   double spread = 0.0;
   for (double v : group_loss) spread += (v - mean) * (v - mean);
   c.criterion = mean;
+  c.group_loss = group_loss;
   c.criterion_standard_error = G > 1 ? std::sqrt(spread / (G - 1) / G) : kInfinity;
   c.press_rms_mm = std::sqrt(position_sum_mm2 / data.size());
   c.press_orientation_rms_deg =
@@ -311,6 +357,7 @@ ModelSelection selectModel(const KinematicModel& model, const MeasurementSet& da
   ModelSelection s;
   s.measurement_count = data.size();
   s.paper_threshold = options.analysis.condition_threshold;
+  s.rule = options.rule;
   const std::vector<int> group_of = configurationGroups(data);
   s.group_count = groupCount(group_of);
   s.path = eliminationPath(model, data, candidates, options, start);
@@ -330,7 +377,7 @@ ModelSelection selectModel(const KinematicModel& model, const MeasurementSet& da
     }
   }
   fitCandidates(model, data, group_of, options, start, largest_start, s);
-  choose(s);
+  choose(s, options);
   compareWithPaper(s);
   s.ok = s.chosen >= 0;
   s.message = describeChoice(s);
@@ -440,8 +487,11 @@ nlohmann::json toJson(const ModelSelection& s, const KinematicModel& model) {
     }
     return out;
   };
-  return {{"rule", "one standard error: the smallest candidate whose estimated leave-one-"
-                   "configuration-out error is within one standard error of the lowest"},
+  return {{"rule", std::string("the ") + ruleText(s.rule) +
+                       " estimated leave-one-configuration-out error" +
+                       (s.rule == SelectionRule::kLowest
+                            ? ""
+                            : " is within one standard error of the lowest")},
           {"estimate", "block PRESS: (I - H_gg)^-1 r_g on the weighted hat matrix at each fit"},
           {"ok", s.ok},
           {"message", s.message},

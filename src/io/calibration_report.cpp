@@ -102,6 +102,97 @@ Figure crossValidationFigure(const CrossValidationResult& frames, const CrossVal
   return f;
 }
 
+// ---- Parameter-set selection ---------------------------------------------------------------
+
+// Estimated held-out error against the number of parameters, with the exact refits where they
+// were computed and the chosen and paper's points marked.
+Figure selectionFigure(const ModelSelection& s) {
+  Figure f;
+  f.title = "Which parameter set predicts best";
+  f.subtitle = fmt::format("leave one configuration out, {} configurations", s.group_count);
+  f.x.label = "number of parameters";
+  f.y.label = "held-out position RMS (mm)";
+  FigureSeries press, exact, chosen, paper;
+  press.name = "estimated (block PRESS)";
+  press.style = SeriesStyle::kLinesPoints;
+  press.color = "#1f77b4";
+  exact.name = "exact refits";
+  exact.style = SeriesStyle::kPoints;
+  exact.color = "#2ca02c";
+  exact.point_type = 6;
+  chosen.name = "chosen";
+  chosen.style = SeriesStyle::kPoints;
+  chosen.color = "#d62728";
+  chosen.point_type = 7;
+  paper.name = fmt::format("paper's rule (k <= {:g})", s.paper_threshold);
+  paper.style = SeriesStyle::kPoints;
+  paper.color = "#ff7f0e";
+  paper.point_type = 5;
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    const CandidateModel& c = s.candidates[i];
+    const double n = static_cast<double>(c.parameters.size());
+    press.x.push_back(n);
+    press.y.push_back(c.press_rms_mm);
+    if (std::isfinite(c.exact_loo_rms_mm)) {
+      exact.x.push_back(n);
+      exact.y.push_back(c.exact_loo_rms_mm);
+    }
+    if (static_cast<int>(i) == s.chosen) {
+      chosen.x.push_back(n);
+      chosen.y.push_back(c.press_rms_mm);
+    }
+    if (static_cast<int>(i) == s.paper) {
+      paper.x.push_back(n);
+      paper.y.push_back(c.press_rms_mm);
+    }
+  }
+  f.series = {press, exact, paper, chosen};
+  f.y.min = 0;
+  return f;
+}
+
+// Parameters of one set missing from the other, with value and standard error.
+std::string changedParameterRows(const ModelSelection& s, const KinematicModel& model,
+                                 const std::vector<int>& indices, int from, const char* what) {
+  std::string md;
+  const CandidateModel& c = s.candidates[static_cast<size_t>(from)];
+  for (int k : indices) {
+    const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+    md += fmt::format("| {} | `{}` | {:+.4g} | {:.2g} | {} |\n", what, t.parameter_name,
+                      c.error[k], c.standard_error[k], parameterUnit(t.motion));
+  }
+  return md;
+}
+
+// The section: what was chosen, why, and how it differs from the paper's rule.
+template <typename FigureText>
+std::string selectionSection(const CalibrationReport& r, const FigureText& figure) {
+  if (!r.run.selection) return "";
+  const ModelSelection& s = *r.run.selection;
+  std::string md = "## Choice of the parameter set\n\n";
+  md += "Every prefix of the elimination path (the parameters ordered from the weakest) was "
+        "fitted, from all numerically identifiable parameters down through the paper's rule. "
+        "For each, the error on a configuration left out of the fit was estimated from the fit "
+        "itself (block PRESS: the leave-one-out residual (I − H)⁻¹ r of each configuration's "
+        "rows). The set kept is the smallest whose estimated held-out error is within one "
+        "standard error of the best: a parameter stays only when the data show it helps.\n\n";
+  md += s.message + ".\n\n";
+  md += figure("selection", "Estimated held-out error against the number of parameters");
+  if (s.ok && (!s.added_vs_paper.empty() || !s.removed_vs_paper.empty())) {
+    md += "Against the paper's rule (values ± σ of the fit that has them):\n\n";
+    md += "| | parameter | value | ± σ | unit |\n|---|---|---:|---:|---|\n";
+    md += changedParameterRows(s, r.model, s.added_vs_paper, s.chosen, "added");
+    md += changedParameterRows(s, r.model, s.removed_vs_paper, s.paper, "removed");
+    md += "\n";
+  } else if (s.ok) {
+    md += "The set chosen is the one the paper's rule keeps.\n\n";
+  }
+  md += "```\n" + s.curveText() + "```\n\n";
+  return md;
+}
+
+// ---- end of parameter-set selection --------------------------------------------------------
+
 Figure convergenceFigure(const CalibrationResult& result) {
   Figure f;
   f.title = "Convergence of Levenberg-Marquardt";
@@ -192,8 +283,13 @@ std::string calibrationReportMarkdown(const CalibrationReport& r,
     md += fmt::format(
         "### On poses the fit did not see ({}, {} folds)\n\n"
         "Each pose is predicted by a model fitted without it. The baseline fits only the frames "
-        "(world → base, flange → target) with the nominal geometry, cross-validated alike.\n\n",
-        crossValidationSchemeName(cv.scheme), cv.fold_count);
+        "(world → base, flange → target) with the nominal geometry, cross-validated alike. "
+        "Folds hold out whole configurations ({} configurations, {} measurements).{}\n\n",
+        crossValidationSchemeName(cv.scheme), cv.fold_count, cv.group_count, cv.pose_count,
+        r.run.selection ? " Nested: the parameter set was chosen again inside every fold, "
+                          "from its training configurations alone, so the error includes the "
+                          "cost of choosing."
+                        : "");
     md += "| model | poses | mean | RMS | 95 % | max |\n|---|---:|---:|---:|---:|---:|\n";
     if (r.cross_validation_frames_only) {
       md += crossValidationRows("frames only (before)", *r.cross_validation_frames_only);
@@ -226,6 +322,7 @@ std::string calibrationReportMarkdown(const CalibrationReport& r,
                       r.frames->briefReport());
   }
 
+  md += selectionSection(r, figure);
   md += "## Identifiability\n\n";
   md += fmt::format(
       "{} candidate parameters, {} identifiable; condition number of the scaled Jacobian "
@@ -331,6 +428,9 @@ std::vector<std::string> writeCalibrationReport(const CalibrationReport& r,
   figures.emplace_back("convergence", convergenceFigure(r.run.result));
   if (r.uncertainty.usable() && !r.uncertainty.sigmas.empty()) {
     figures.emplace_back("parameters", parameterFigure(r));
+  }
+  if (r.run.selection && r.run.selection->ok) {
+    figures.emplace_back("selection", selectionFigure(*r.run.selection));
   }
   if (r.cross_validation && r.cross_validation_frames_only && r.cross_validation->usable() &&
       r.cross_validation_frames_only->usable()) {

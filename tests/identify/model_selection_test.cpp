@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <iomanip>
 #include <iostream>
 #include <numeric>
 
@@ -271,6 +273,75 @@ TEST(ModelSelection, NestedCrossValidationChoosesInsideEveryFold) {
   // Honest: the held-out error is above the fitted one, and near the truth plus noise.
   const CalibrationRun all = runCalibration(sim.model, sim.data, defaultFreeParameters(sim.model), cv);
   EXPECT_GT(nested.after.rms_mm, all.result.final.rms_mm);
+}
+
+}  // namespace
+}  // namespace kincal
+
+namespace kincal {
+namespace {
+
+// The comparison table of docs/validation-and-uncertainty.md: validation RMS against the true
+// robot of each rule, averaged over seeds. Slow; run by hand:
+//   KINCAL_SEEDS=100 ./build/tests/model_selection_test --gtest_also_run_disabled_tests
+//     --gtest_filter='*DISABLED_ComparisonTable*'
+TEST(ModelSelection, DISABLED_ComparisonTable) {
+  const char* env = std::getenv("KINCAL_SEEDS");
+  const int seeds = env != nullptr ? std::atoi(env) : 10;
+  std::cout << "| robot | noise mm | poses | paper | all identifiable | cv (chosen) | cv lowest | "
+               "cv smallest within 1 SE | cv largest within 1 SE | AIC | BIC | worst cv / better of paper, all |\n"
+               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const char* robot : {"irb140", "iiwa14"}) {
+    for (const double sigma : {0.02, 0.1}) {
+      for (const int poses : {20, 30, 60}) {
+        std::vector<double> sum(9, 0.0);
+        double worst = 0.0;
+        for (int seed = 1; seed <= seeds; ++seed) {
+          const Simulated sim(robot, 5000 + static_cast<std::uint64_t>(seed), poses, sigma);
+          const std::vector<int> free = defaultFreeParameters(sim.model);
+          const CalibrationRun paper = runCalibration(sim.model, sim.data, free, {});
+          ModelSelectionOptions paired, textbook, smallest;
+          textbook.rule = SelectionRule::kLargestWithinOneStandardError;
+          smallest.rule = SelectionRule::kSmallestWithinOneStandardError;
+          const ModelSelection u = selectModel(sim.model, sim.data, free, smallest);
+          const ModelSelection s = selectModel(sim.model, sim.data, free, paired);
+          const ModelSelection t = selectModel(sim.model, sim.data, free, textbook);
+          if (!paper.result.usable() || !s.ok || !t.ok) continue;
+          // AIC and BIC with the variance estimated from the fit (Gaussian, unknown sigma).
+          const double n = residualRows(sim.data);
+          int aic = -1, bic = -1;
+          double best_aic = 1e300, best_bic = 1e300;
+          for (size_t i = 0; i < s.candidates.size(); ++i) {
+            const CandidateModel& c = s.candidates[i];
+            if (!c.ok) continue;
+            const double rss = c.fitted_rms_mm * c.fitted_rms_mm * sim.data.size();
+            const double p = static_cast<double>(c.parameters.size());
+            const double a = n * std::log(rss / n) + 2.0 * p;
+            const double b = n * std::log(rss / n) + p * std::log(n);
+            if (a < best_aic) best_aic = a, aic = static_cast<int>(i);
+            if (b < best_bic) best_bic = b, bic = static_cast<int>(i);
+          }
+          const auto at = [&](const ModelSelection& m, int i) {
+            return sim.validationRms(m.candidates[static_cast<size_t>(i)].error);
+          };
+          const double v_paper = sim.validationRms(paper.result.error);
+          const double v_all = at(s, 0);
+          const double v_cv = at(s, s.chosen);
+          const double values[] = {v_paper,          v_all,      v_cv,      at(s, s.best),
+                                   at(u, u.chosen), at(t, t.chosen), at(s, aic), at(s, bic)};
+          for (int k = 0; k < 8; ++k) sum[static_cast<size_t>(k)] += values[k];
+          sum[8] += 1.0;
+          worst = std::max(worst, v_cv / std::min(v_paper, v_all));
+        }
+        std::cout << "| " << robot << " | " << sigma << " | " << poses;
+        for (int k = 0; k < 8; ++k) {
+          std::cout << " | " << std::fixed << std::setprecision(4)
+                    << sum[static_cast<size_t>(k)] / sum[8];
+        }
+        std::cout << " | " << std::setprecision(3) << worst << " |\n" << std::defaultfloat;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -34,8 +34,23 @@
 
 namespace kincal {
 
+/// Which candidate the estimated held-out errors choose.
+enum class SelectionRule {
+  /// The largest candidate within one standard error of the lowest: a parameter is dropped only
+  /// when the data show that dropping it predicts better.
+  kLargestWithinOneStandardError,
+  /// The smallest candidate within one standard error of the lowest (the textbook
+  /// one-standard-error rule).
+  kSmallestWithinOneStandardError,
+  kLowest,  ///< the lowest estimated held-out error
+  /// The paper's set, unless the lowest is better than it by more than one standard error:
+  /// then the lowest (the default: the best of these rules in the docs' simulation table).
+  kPaperUnlessOneStandardErrorWorse,
+};
+
 /// Settings of the selection.
 struct ModelSelectionOptions {
+  SelectionRule rule = SelectionRule::kPaperUnlessOneStandardErrorWorse;
   /// Column scaling and tolerances of the elimination path; its condition_threshold marks the
   /// paper's point on the path (the candidate `--select paper` would keep).
   IdentifiabilityOptions analysis;
@@ -47,6 +62,10 @@ struct ModelSelectionOptions {
   /// many times the best so far (they only get worse), and at least this many below it.
   double stop_ratio = 4.0;
   int below_paper = 3;
+  /// The standard error of the one-standard-error rule: of the differences to the best
+  /// candidate, configuration by configuration (paired; true), or of the best candidate's own
+  /// mean (the textbook rule; false). Paired, the noise common to all candidates cancels.
+  bool paired_standard_error = true;
   /// Compute the elimination path again at the estimate of the largest candidate (whose
   /// geometry can be less degenerate than the nominal one), and use that path.
   bool reanalyze_at_estimate = true;
@@ -73,6 +92,7 @@ struct CandidateModel {
   /// parameter (leverage 1).
   double criterion = 0.0;
   double criterion_standard_error = 0.0;  ///< standard error of that mean, sigma^2
+  std::vector<double> group_loss;         ///< the held-out loss of each configuration, sigma^2
   /// Standard error of each fitted parameter (mm, rad; 0 for those not in the set): the
   /// diagonal of (J^T J)^-1 scaled by the residual variance per degree of freedom.
   Eigen::VectorXd standard_error;
@@ -90,11 +110,12 @@ struct ModelSelection {
   IdentifiabilityResult path;
   std::vector<CandidateModel> candidates;  ///< largest first
   int best = -1;    ///< index of the lowest criterion
-  int chosen = -1;  ///< index chosen by the one-standard-error rule
+  int chosen = -1;  ///< index chosen by the rule
   int paper = -1;   ///< index of the paper's rule (k(J) <= analysis.condition_threshold)
   int measurement_count = 0;
   int group_count = 0;  ///< configurations held out one at a time
   double paper_threshold = 100.0;
+  SelectionRule rule = SelectionRule::kPaperUnlessOneStandardErrorWorse;
   /// Parameters the chosen set has and the paper's does not, and the reverse.
   std::vector<int> added_vs_paper, removed_vs_paper;
 
