@@ -9,7 +9,11 @@
 #include "commands.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/json_report.hpp"
+#include "kincal/identify/frame_registration.hpp"
+#include "kincal/identify/model_selection.hpp"
 #include "kincal/identify/observability.hpp"
+#include "kincal/measure/error_statistics.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/campaign/simulation.hpp"
 
 namespace kincal::cli {
@@ -77,6 +81,32 @@ struct AnalyzeOptions {
   std::string json;
 };
 
+// ---- The selection curve of measured data (--data) ------------------------------------------
+
+/// Above this RMS error (mm) of the nominal model the measurements are in a frame of their own:
+/// the frames are found in closed form before the candidates are fitted.
+constexpr double kRegisterAboveRms_mm = 10.0;
+
+/// The estimated held-out error of every candidate set on the measurements, as text.
+std::string selectionCurve(KinematicModel model, const MeasurementSet& data,
+                           const std::vector<int>& candidates,
+                           const IdentifiabilityOptions& analysis, nlohmann::json* json) {
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
+  if (statisticsOf(measurementErrors(model, zero, data).position_mm).rms_mm >
+      kRegisterAboveRms_mm) {
+    FrameEstimate frames;
+    model = withRegisteredFrames(model, data, {}, &frames);
+    if (!frames.usable()) return "no selection curve: the frames could not be found\n";
+  }
+  ModelSelectionOptions options;
+  options.analysis = analysis;
+  const ModelSelection selection = selectModel(model, data, candidates, options);
+  if (json != nullptr) *json = toJson(selection, model);
+  return selection.curveText() + selection.briefReport(model);
+}
+
+// ---- end of the selection curve --------------------------------------------------------------
+
 int runAnalyze(const AnalyzeOptions& o) {
   const KinematicModel model = loadModelForCli(o.model);
   IdentifiabilityOptions options;
@@ -87,9 +117,9 @@ int runAnalyze(const AnalyzeOptions& o) {
   options.validate();
   std::vector<Eigen::VectorXd> qs;
   std::string source;
+  MeasurementSet data;
   if (!o.data.empty()) {
-    const MeasurementSet data =
-        readMeasurementsForCli(o.data, model, csvUnitsFromOptions(o.angle_unit, o.length_unit));
+    data = readMeasurementsForCli(o.data, model, csvUnitsFromOptions(o.angle_unit, o.length_unit));
     qs = configurations(data);
     source = o.data;
   } else {
@@ -108,6 +138,10 @@ int runAnalyze(const AnalyzeOptions& o) {
   const ObservabilityIndices indices =
       observabilityOfPoses(model, qs, r.identifiable, options.scaling);
   fmt::print("{}", describeObservability(indices, options.scaling));
+  nlohmann::json selection_json;
+  if (!o.data.empty()) {
+    fmt::print("{}", selectionCurve(model, data, candidates, options, &selection_json));
+  }
   if (!o.json.empty()) {
     nlohmann::json report;
     report["command"] = "analyze";
@@ -123,6 +157,7 @@ int runAnalyze(const AnalyzeOptions& o) {
     observability["of"] = "identifiable parameters";
     observability["column_scaling"] = columnScalingName(options.scaling);
     report["observability"] = observability;
+    if (!selection_json.is_null()) report["selection"] = selection_json;
     writeJson(report, o.json);
   }
   return kExitOk;

@@ -30,6 +30,7 @@ struct StudyCliOptions {
   double length_error_mm = 1.0;
   double angle_error_rad = 0.0005;
   double threshold = 100.0;
+  std::string select = "paper";  ///< --select: the paper's rule reproduces the paper
   std::string json;
   bool no_figures = false;
   bool quiet = false;
@@ -72,6 +73,9 @@ int runStudyCommand(const StudyCliOptions& o) {
   options.noise = NoiseModel::parse(o.noise);
   options.errors = {o.length_error_mm, o.angle_error_rad};
   options.identifiability.condition_threshold = o.threshold;
+  if (!parseParameterSelection(o.select, &options.selection)) {
+    throw InputError("--select '" + o.select + "' not understood; expected paper or cv");
+  }
   options.planning.run = !o.no_planning;
   if (!o.no_planning) {
     if (o.planning_trials < 1) {
@@ -186,6 +190,10 @@ CommandRunner addStudyCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--angle-error-rad", o->angle_error_rad,
                   "True angle errors are uniform in +-this (rad)")
+      ->capture_default_str();
+  sub->add_option("--select", o->select,
+                  "How each calibration chooses its parameters: paper (remove while k(J) > "
+                  "--threshold, the paper's rule) or cv (cross-validated choice)")
       ->capture_default_str();
   sub->add_option("--threshold", o->threshold,
                   "Remove parameters while the condition number is above this")

@@ -8,6 +8,7 @@
 
 #include "model/detail/chain_kernel.hpp"
 #include "identify/detail/residual_statistics.hpp"
+#include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/model/jacobian.hpp"
 
@@ -44,16 +45,24 @@ TrialOutcome runTrial(const KinematicModel& model, const MonteCarloOptions& opti
   const std::vector<Eigen::VectorXd> validation =
       randomConfigurations(model, options.validation_poses, rng);
 
-  std::vector<int> parameters = options.parameters;
-  if (parameters.empty()) {
-    const IdentifiabilityResult analysis =
-        analyzeIdentifiability(model, identificationJacobian(model, poses, Rows::kPosition),
-                               defaultFreeParameters(model), options.identifiability);
-    parameters = analysis.identifiable;
-    outcome.condition = analysis.condition_final;
+  CalibrationResult result;
+  if (options.parameters.empty()) {
+    // The paper's single stage through the one pipeline: the analysis at the nominal
+    // geometry, then the solve.
+    CalibrationRunOptions run_options;
+    run_options.analysis = options.identifiability;
+    run_options.solver = options.solver;
+    run_options.reanalyze_at_estimate = false;
+    CalibrationRun run =
+        runCalibration(model, data, defaultFreeParameters(model), run_options);
+    outcome.condition = run.analysis.condition_final;
+    outcome.identified = static_cast<int>(run.analysis.identifiable.size());
+    result = std::move(run.result);
+  } else {
+    // A fixed set: no stage to decide.
+    outcome.identified = static_cast<int>(options.parameters.size());
+    result = calibrate(model, data, options.parameters, options.solver);
   }
-  outcome.identified = static_cast<int>(parameters.size());
-  const CalibrationResult result = calibrate(model, data, parameters, options.solver);
   outcome.status = result.status;
   outcome.iterations = result.iterations;
   outcome.fit = result.final;

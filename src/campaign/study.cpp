@@ -76,24 +76,33 @@ Scenario makeScenario(const KinematicModel& model, const StudyOptions& o, int po
   return s;
 }
 
-IdentifiabilityResult identify(const KinematicModel& model, const StudyOptions& o,
-                               const MeasurementSet& data,
-                               std::vector<NegligibleParameter>* negligible = nullptr) {
-  // The analysis sees only what a real campaign would: the nominal model at the chosen poses.
+// Parameters without effect (j6.theta of a TCP on the flange axis) at the chosen poses of the
+// nominal model: their columns are zero but for rounding, which the column scaling treats as
+// zero. Listed for the reports.
+std::vector<NegligibleParameter> negligibleParameters(const KinematicModel& model,
+                                                      const MeasurementSet& data) {
   const Eigen::MatrixXd J = identificationJacobian(model, configurations(data), Rows::kPosition);
-  if (negligible != nullptr) {
-    // Parameters without effect (j6.theta of a TCP on the flange axis): their columns are zero
-    // but for rounding, which the column scaling treats as zero. Listed for the reports.
-    const Eigen::VectorXd norms = J.colwise().norm().transpose();
-    const double limit = negligibleColumnNorm(norms);
-    for (Eigen::Index c = 0; c < norms.size(); ++c) {
-      if (!(norms[c] <= limit)) continue;
-      negligible->push_back(
-          {static_cast<int>(c), model.chain[static_cast<size_t>(c)].parameter_name, norms[c]});
-    }
+  std::vector<NegligibleParameter> out;
+  const Eigen::VectorXd norms = J.colwise().norm().transpose();
+  const double limit = negligibleColumnNorm(norms);
+  for (Eigen::Index c = 0; c < norms.size(); ++c) {
+    if (!(norms[c] <= limit)) continue;
+    out.push_back(
+        {static_cast<int>(c), model.chain[static_cast<size_t>(c)].parameter_name, norms[c]});
   }
-  return analyzeIdentifiability(model, J, defaultFreeParameters(model), o.identifiability,
-                                rowsPerPose(Rows::kPosition));
+  return out;
+}
+
+// A calibration of the study through the one pipeline (runCalibration): the paper's single
+// stage by default, the analysis at the nominal geometry and the solve.
+CalibrationRun calibrateScenario(const KinematicModel& model, const StudyOptions& o,
+                                 const MeasurementSet& data) {
+  CalibrationRunOptions run;
+  run.analysis = o.identifiability;
+  run.solver = o.solver;
+  run.reanalyze_at_estimate = false;
+  run.selection = o.selection;
+  return runCalibration(model, data, defaultFreeParameters(model), run);
 }
 
 OverTrials overTrials(const std::vector<double>& values) {
@@ -124,10 +133,11 @@ SweepTrial runTrial(const KinematicModel& model, const StudyOptions& o, int poin
   t.trial = trial;
   t.seed = calibrationSeed(o.seed, points, trial + 1);
   const Scenario s = makeScenario(model, o, points, t.seed);
-  const IdentifiabilityResult ident = identify(model, o, s.data);
+  const CalibrationRun run = calibrateScenario(model, o, s.data);
+  const IdentifiabilityResult& ident = run.analysis;
   t.parameters_kept = static_cast<int>(ident.identifiable.size());
   t.condition_final = ident.condition_final;
-  const CalibrationResult c = calibrate(model, s.data, ident.identifiable, o.solver);
+  const CalibrationResult& c = run.result;
   t.status = c.status;
   t.usable = c.usable();
   t.message = c.message;
@@ -314,8 +324,10 @@ StudyResult runStudy(const KinematicModel& model, const StudyOptions& options,
       makeScenario(model, options, options.poses, calibrationSeed(options.seed, 0, 0));
   r.true_error = s.true_error;
   r.measurements = s.data;
-  r.identifiability = identify(model, options, s.data, &r.negligible);
-  r.calibration = calibrate(model, s.data, r.identifiability.identifiable, options.solver);
+  r.negligible = negligibleParameters(model, s.data);
+  CalibrationRun run = calibrateScenario(model, options, s.data);
+  r.identifiability = std::move(run.analysis);
+  r.calibration = std::move(run.result);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
   const Eigen::VectorXd& fitted =
       r.calibration.error.size() == zero.size() ? r.calibration.error : zero;

@@ -195,14 +195,13 @@ void fitCandidates(const KinematicModel& model, const MeasurementSet& data,
 const char* ruleText(SelectionRule rule) {
   switch (rule) {
     case SelectionRule::kLargestWithinOneStandardError:
-      return "largest whose";
+      return "largest within one standard error of the lowest";
     case SelectionRule::kSmallestWithinOneStandardError:
-      return "smallest whose";
+      return "smallest within one standard error of the lowest";
     case SelectionRule::kLowest:
       return "lowest";
     case SelectionRule::kPaperUnlessOneStandardErrorWorse:
-      return "paper's set unless it is worse than the lowest by more than one standard error; "
-             "then the lowest:";
+      return "the paper's set unless the lowest predicts better by more than one standard error";
   }
   return "";
 }
@@ -212,14 +211,30 @@ std::string describeChoice(const ModelSelection& s) {
   const CandidateModel& chosen = s.candidates[static_cast<size_t>(s.chosen)];
   const CandidateModel& best = s.candidates[static_cast<size_t>(s.best)];
   std::string text = fmt::format(
-      "{} parameters chosen of {} candidate sets ({} to {} parameters): the {} estimated "
-      "held-out error (leave one configuration out, {} configurations){} ({} parameters, {:.4g} "
-      "mm)",
+      "{} parameters chosen of {} candidate sets ({} to {} parameters; estimated held-out "
+      "error, leave one configuration out, {} configurations): ",
       chosen.parameters.size(), s.candidates.size(), s.candidates.back().parameters.size(),
-      s.candidates.front().parameters.size(), ruleText(s.rule), s.group_count,
-      s.rule == SelectionRule::kLowest ? "" : " is within one standard error of the lowest",
-      best.parameters.size(),
-      best.press_rms_mm);
+      s.candidates.front().parameters.size(), s.group_count);
+  const std::string lowest =
+      fmt::format("{} parameters, {:.4g} mm", best.parameters.size(), best.press_rms_mm);
+  switch (s.rule) {
+    case SelectionRule::kPaperUnlessOneStandardErrorWorse:
+      text += s.chosen == s.paper
+                  ? "the paper's set, as no candidate predicts better by more than one standard "
+                    "error (lowest: " + lowest + ")"
+                  : "the lowest (" + lowest + "), which predicts better than the paper's set by "
+                    "more than one standard error";
+      break;
+    case SelectionRule::kLargestWithinOneStandardError:
+      text += "the largest within one standard error of the lowest (" + lowest + ")";
+      break;
+    case SelectionRule::kSmallestWithinOneStandardError:
+      text += "the smallest within one standard error of the lowest (" + lowest + ")";
+      break;
+    case SelectionRule::kLowest:
+      text += "the lowest (" + lowest + ")";
+      break;
+  }
   if (s.paper >= 0) {
     const CandidateModel& paper = s.candidates[static_cast<size_t>(s.paper)];
     text += fmt::format("; the paper's rule (k <= {:g}) keeps {} ({:.4g} mm estimated)",
@@ -487,11 +502,7 @@ nlohmann::json toJson(const ModelSelection& s, const KinematicModel& model) {
     }
     return out;
   };
-  return {{"rule", std::string("the ") + ruleText(s.rule) +
-                       " estimated leave-one-configuration-out error" +
-                       (s.rule == SelectionRule::kLowest
-                            ? ""
-                            : " is within one standard error of the lowest")},
+  return {{"rule", ruleText(s.rule)},
           {"estimate", "block PRESS: (I - H_gg)^-1 r_g on the weighted hat matrix at each fit"},
           {"ok", s.ok},
           {"message", s.message},

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "kincal/measure/error_statistics.hpp"
+#include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/identifiability.hpp"
 #include "kincal/model/kinematic_model.hpp"
 #include "kincal/identify/levenberg_marquardt.hpp"
@@ -75,6 +76,9 @@ struct StudyOptions {
   NoiseModel noise = NoiseModel::uniform(0.0, 1.0);  ///< per coordinate, mm
   IdentifiabilityOptions identifiability;            ///< threshold 100, paper scaling
   SolverOptions solver;                              ///< the paper's LM settings
+  /// How each calibration chooses its parameters (calibration_pipeline.hpp): the paper's rule
+  /// by default, as the study reproduces the paper; a single stage at the nominal geometry.
+  ParameterSelection selection = ParameterSelection::kPaper;
   std::uint64_t seed = 1;
   StudyPlanningOptions planning;                     ///< Fig. 6
 
