@@ -21,7 +21,10 @@
 
 #include "allocation_counter.hpp"
 #include "kincal/io/builtin_models.hpp"
+#include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/ceres_calibration.hpp"
+#include "kincal/identify/cross_validation.hpp"
+#include "kincal/identify/model_selection.hpp"
 #include "kincal/model/forward_kinematics.hpp"
 #include "kincal/identify/identifiability.hpp"
 #include "kincal/model/jacobian.hpp"
@@ -152,6 +155,53 @@ void solveOnly(benchmark::State& state, const std::string& model_name, int poses
   state.SetComplexityN(poses);
 }
 
+// The cross-validated choice of the parameter set: every prefix of the elimination path fitted
+// and scored by block PRESS (no early stop: all candidates down to one parameter).
+void selection(benchmark::State& state, const std::string& model_name, int poses) {
+  const Problem& p = problem(model_name, poses);
+  ModelSelectionOptions options;
+  options.stop_ratio = 1e300;
+  options.below_paper = 1000;
+  ModelSelection s;
+  for (auto _ : state) {
+    s = selectModel(p.model, p.data, defaultFreeParameters(p.model), options);
+    benchmark::DoNotOptimize(s.chosen);
+  }
+  if (!s.ok) state.SkipWithError(("selection failed: " + s.message).c_str());
+  state.counters["candidates"] = static_cast<double>(s.candidates.size());
+  state.counters["chosen"] = s.ok ? static_cast<double>(s.candidates[static_cast<size_t>(s.chosen)]
+                                                             .parameters.size())
+                                  : 0.0;
+}
+
+// runCalibration with the paper's rule (analysis, solve, re-analysis at the estimate).
+void paperPipeline(benchmark::State& state, const std::string& model_name, int poses) {
+  const Problem& p = problem(model_name, poses);
+  CalibrationRun run;
+  for (auto _ : state) {
+    run = runCalibration(p.model, p.data, defaultFreeParameters(p.model), {});
+    benchmark::DoNotOptimize(run.result.error.data());
+  }
+  requireUsable(state, run.result);
+}
+
+// Nested leave-one-out: in every fold the parameter set chosen again, then solved.
+void nestedLeaveOneOut(benchmark::State& state, const std::string& model_name, int poses) {
+  const Problem& p = problem(model_name, poses);
+  CalibrationRunOptions options;
+  options.selection = ParameterSelection::kCrossValidation;
+  const FitFunction fit = makeCalibrationFit(p.model, defaultFreeParameters(p.model), options);
+  CrossValidationOptions loo;
+  loo.scheme = CrossValidationScheme::kLeaveOneOut;
+  CrossValidationResult cv;
+  for (auto _ : state) {
+    cv = crossValidate(p.data, loo, fit);
+    benchmark::DoNotOptimize(cv.after.rms_mm);
+  }
+  if (!cv.usable()) state.SkipWithError(("cross-validation failed: " + cv.message).c_str());
+  state.counters["folds"] = cv.fold_count;
+}
+
 void monteCarlo(benchmark::State& state, const std::string& model_name, int trials, int threads) {
   const KinematicModel model = builtinModel(model_name);
   MonteCarloOptions options;
@@ -226,6 +276,14 @@ void registerAll() {
           ->Unit(benchmark::kMillisecond);
     }
   }
+  for (const std::string& model : {paper, std::string("iiwa14")}) {
+    RegisterBenchmark(("selection/" + model + "/50").c_str(), selection, model, 50)
+        ->Unit(benchmark::kMillisecond);
+    RegisterBenchmark(("nested_loo/" + model + "/50").c_str(), nestedLeaveOneOut, model, 50)
+        ->Unit(benchmark::kMillisecond);
+  }
+  RegisterBenchmark(("pipeline_paper/" + paper + "/30").c_str(), paperPipeline, paper, 30)
+      ->Unit(benchmark::kMicrosecond);
   // Time against the number of poses, for the linearity of the solver.
   for (int poses : {100, 300, 3000}) {
     RegisterBenchmark(("solve/" + paper + "/" + std::to_string(poses) + "/kincal").c_str(),
