@@ -169,9 +169,19 @@ void addExactPoints(const KinematicModel& model, const MeasurementSet& data,
   addExactLeaveOneOut(model, data, options, {0, selection.chosen, selection.paper}, &selection);
 }
 
-/// What the selection printed: the curve and the choice against the paper's rule.
-void printSelection(const ModelSelection& selection, const KinematicModel& model) {
-  fmt::print("{}{}", selection.curveText(), selection.briefReport(model));
+/// What the selection printed: the parameters removed on the way to the chosen set and why,
+/// the curve, and the choice against the paper's rule.
+void printSelection(const CalibrationRun& run, const KinematicModel& model) {
+  const IdentifiabilityResult& a = run.analysis;
+  fmt::print("{} candidate parameters, {} equations; numerical rank {}\n", a.candidates.size(),
+             a.equations, a.numerical_rank);
+  if (!a.steps.empty()) fmt::print("removed, weakest first, on the way to the chosen set:\n");
+  for (const EliminationStep& s : a.steps) {
+    fmt::print("  {:>2} -> {:>2}  remove {:<12} k {:9.3g} -> {:9.3g}  {}\n", s.parameters_before,
+               s.parameters_before - 1, s.name, s.condition_before, s.condition_after,
+               s.explanation);
+  }
+  fmt::print("{}{}", run.selection->curveText(), run.selection->briefReport(model));
 }
 
 // ---- end of parameter-set selection --------------------------------------------------------
@@ -311,7 +321,7 @@ int runCalibrate(CalibrateOptions o) {
     if (run_options.selection == ParameterSelection::kCrossValidation) {
       run = runCalibration(model, data, candidates, run_options);
       addExactPoints(model, data, run_options, *run.selection);
-      printSelection(*run.selection, model);
+      printSelection(run, model);
       if (o.solver != "kincal" && run.selection->ok) {
         result = solve(o, model, data, run.analysis.identifiable);
       }

@@ -155,5 +155,74 @@ TEST(Cli, A6DInstrumentSixMetresAwayTurnedHalfRoundIsRegisteredAndCalibrated) {
   EXPECT_LT(check["orientation_errors_deg"]["max_deg"].get<double>(), 1e-6);
 }
 
+// --select cv (the default) shows its curve and choice, with nested cross-validation by
+// configuration; --select paper keeps the paper's rule. The simulated robot has errors on every
+// parameter; either choice must predict fresh poses of the true robot well.
+TEST(Cli, SelectCvShowsTheCurveAndSelectPaperKeepsThePapersRule) {
+  const std::string dir = makeTempDir("kincal-select");
+  CliRun run = runCli({"simulate", "--model", "iiwa14", "--poses", "30", "--seed", "3", "--noise",
+                       "gaussian:0.05", "--angle-error-rad", "0.001", "-o", dir + "/m.csv"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = runCli({"calibrate", "--model", "iiwa14", "--data", dir + "/m.csv", "-o",
+                dir + "/cv.yaml", "--json", dir + "/cv.json", "--report", dir + "/cv-report",
+                "--cross-validate", "loo"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("estimated held-out error by number of parameters"), std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("nested"), std::string::npos) << run.out;
+  const nlohmann::json cv = nlohmann::json::parse(slurp(dir + "/cv.json"));
+  EXPECT_EQ(cv["parameter_selection"], "cv");
+  const nlohmann::json& selection = cv["selection"];
+  ASSERT_GE(selection["candidates"].size(), 3u);
+  const int chosen = selection["chosen"].get<int>();
+  EXPECT_EQ(selection["candidates"][static_cast<size_t>(chosen)]["parameter_count"].get<size_t>(),
+            cv["identifiability"]["identifiable"].size());
+  EXPECT_TRUE(selection["candidates"][static_cast<size_t>(chosen)]["exact_loo_rms_mm"].is_number());
+  EXPECT_EQ(cv["cross_validation"]["group_count"], 30);
+  EXPECT_TRUE(cv["cross_validation"]["nested_selection"].get<bool>());
+  const std::string md = slurp(dir + "/cv-report/report.md");
+  EXPECT_NE(md.find("## Choice of the parameter set"), std::string::npos);
+
+  run = runCli({"calibrate", "--model", "iiwa14", "--data", dir + "/m.csv", "-o",
+                dir + "/paper.yaml", "--json", dir + "/paper.json", "--no-report", "--select",
+                "paper", "--cross-validate", "none"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  const nlohmann::json paper = nlohmann::json::parse(slurp(dir + "/paper.json"));
+  EXPECT_EQ(paper["parameter_selection"], "paper");
+  EXPECT_FALSE(paper.contains("selection"));
+  EXPECT_LE(paper["identifiability"]["condition_final"].get<double>(), 100.0);
+
+  run = runCli({"simulate", "--model", dir + "/m.true.yaml", "--poses", "100", "--seed", "9",
+                "--noise", "none", "--length-error-mm", "0", "--angle-error-rad", "0", "-o",
+                dir + "/check.csv"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  for (const char* fitted : {"/cv.yaml", "/paper.yaml"}) {
+    run = runCli({"evaluate", "--model", dir + fitted, "--data", dir + "/check.csv", "--json",
+                  dir + "/check.json"});
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    const nlohmann::json check = nlohmann::json::parse(slurp(dir + "/check.json"));
+    EXPECT_LT(check["errors"]["rms_mm"].get<double>(), 0.15) << fitted;
+  }
+  run = runCli({"calibrate", "--model", "iiwa14", "--data", dir + "/m.csv", "-o",
+                dir + "/x.yaml", "--select", "aic"});
+  EXPECT_EQ(run.exit_code, 2) << run.out << run.err;
+  EXPECT_NE(run.err.find("--select 'aic' not understood"), std::string::npos) << run.err;
+}
+
+TEST(Cli, AnalyzeDataPrintsTheSelectionCurve) {
+  const std::string dir = makeTempDir("kincal-analyze-curve");
+  CliRun run = runCli({"simulate", "--model", "irb140", "--poses", "25", "--seed", "4", "--noise",
+                       "gaussian:0.05", "-o", dir + "/m.csv"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  run = runCli({"analyze", "--model", "irb140", "--data", dir + "/m.csv", "--json",
+                dir + "/a.json"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("estimated held-out error by number of parameters"), std::string::npos)
+      << run.out;
+  EXPECT_NE(run.out.find("chosen"), std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir + "/a.json"));
+  EXPECT_GE(j["selection"]["candidates"].size(), 2u);
+}
+
 }  // namespace
 }  // namespace kincal
