@@ -84,7 +84,8 @@ std::vector<int> frameParameters(const KinematicModel& model, const std::vector<
   return out;
 }
 
-/// Parses --cross-validate: none, holdout[:FRACTION], kfold[:K], loo, auto.
+/// Parses --cross-validate: none, holdout[:FRACTION], kfold[:K], loo, auto. `poses`: the
+/// number of configurations (folds hold out whole ones).
 std::optional<CrossValidationOptions> crossValidationFrom(const std::string& text, int poses) {
   std::string scheme = text;
   std::string argument;
@@ -217,7 +218,7 @@ int runCalibrate(CalibrateOptions o) {
   o.solver_options.loss = parseRobustLoss(o.robust);
   o.solver_options.validate();
   const std::optional<CrossValidationOptions> cv_options =
-      crossValidationFrom(o.cross_validate, data.size());
+      crossValidationFrom(o.cross_validate, groupCount(configurationGroups(data)));
   if (o.register_frames != "auto" && o.register_frames != "none" &&
       o.register_frames != "world" && o.register_frames != "world+tool") {
     throw InputError("--register '" + o.register_frames +
@@ -521,7 +522,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
   sub->add_option("--validation", o->validation,
                   "Measurement CSV of poses not used for fitting, to report accuracy on");
   sub->add_option("--cross-validate", o->cross_validate,
-                  "Accuracy on held-out poses: none, auto (kfold:5 from 10 measurements), "
+                  "Accuracy on held-out configurations: none, auto (kfold:5 from 10 configurations), "
                   "holdout[:FRACTION], kfold[:K] or loo")
       ->capture_default_str();
   sub->add_option("--register", o->register_frames,
