@@ -190,7 +190,7 @@ void nestedLeaveOneOut(benchmark::State& state, const std::string& model_name, i
   const Problem& p = problem(model_name, poses);
   CalibrationRunOptions options;
   options.selection = ParameterSelection::kCrossValidation;
-  const FitFunction fit = makeCalibrationFit(p.model, defaultFreeParameters(p.model), options);
+  const FitFunction fit = makeCalibrationRunFit(p.model, defaultFreeParameters(p.model), options);
   CrossValidationOptions loo;
   loo.scheme = CrossValidationScheme::kLeaveOneOut;
   CrossValidationResult cv;

@@ -425,7 +425,7 @@ int runCalibrate(CalibrateOptions o) {
   if (cv_options && o.solver == "kincal") {
     SolverOptions solver = o.solver_options;
     // With --select cv the choice is made again inside every fold (nested cross-validation).
-    const FitFunction calibrated_fit = makeCalibrationFit(model, candidates, run_options, start);
+    const FitFunction calibrated_fit = makeCalibrationRunFit(model, candidates, run_options, start);
     const FitFunction frames_fit = makeCalibrationFit(model, frameParameters(model, candidates),
                                                       analysis_options, solver, start);
     FittedModel nominal;

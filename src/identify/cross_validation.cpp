@@ -370,12 +370,12 @@ FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<in
   CalibrationRunOptions options;
   options.analysis = identifiability;
   options.solver = solver;
-  return makeCalibrationFit(model, candidates, options, initial_error);
+  return makeCalibrationRunFit(model, candidates, options, initial_error);
 }
 
-FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<int>& candidates,
-                               const CalibrationRunOptions& options,
-                               const Eigen::VectorXd& initial_error) {
+FitFunction makeCalibrationRunFit(const KinematicModel& model, const std::vector<int>& candidates,
+                                  const CalibrationRunOptions& options,
+                                  const Eigen::VectorXd& initial_error) {
   options.validate();
   const Eigen::VectorXd start =
       initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;

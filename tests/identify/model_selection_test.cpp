@@ -225,8 +225,8 @@ TEST(CrossValidationByConfiguration, PoseLabelsGroupRowsWithDifferentJointValues
 TEST(CrossValidationByConfiguration, GroupLeaveOneOutIsHonestWhereRowLeaveOneOutIsNot) {
   const ThreeTargets cell(11, 10, 0.02, 5e-4);
   CalibrationRunOptions run_options;
-  const FitFunction fit = makeCalibrationFit(cell.model, defaultFreeParameters(cell.model),
-                                             run_options);
+  const FitFunction fit = makeCalibrationRunFit(cell.model, defaultFreeParameters(cell.model),
+                                                run_options);
   CrossValidationOptions loo;
   loo.scheme = CrossValidationScheme::kLeaveOneOut;
   const CrossValidationResult by_group = crossValidate(cell.data, loo, fit);
@@ -262,7 +262,7 @@ TEST(ModelSelection, NestedCrossValidationChoosesInsideEveryFold) {
   const Simulated sim("irb140", 5, 25, 0.05);
   CalibrationRunOptions cv;
   cv.selection = ParameterSelection::kCrossValidation;
-  const FitFunction fit = makeCalibrationFit(sim.model, defaultFreeParameters(sim.model), cv);
+  const FitFunction fit = makeCalibrationRunFit(sim.model, defaultFreeParameters(sim.model), cv);
   CrossValidationOptions kfold;
   kfold.folds = 5;
   const CrossValidationResult nested = crossValidate(sim.data, kfold, fit);

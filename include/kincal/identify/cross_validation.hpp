@@ -193,9 +193,9 @@ FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<in
 /// The same with the run's options: with ParameterSelection::kCrossValidation the parameter set
 /// is chosen again inside every fold, from the training configurations alone (nested
 /// cross-validation), so that the held-out error includes the cost of choosing.
-FitFunction makeCalibrationFit(const KinematicModel& model, const std::vector<int>& candidates,
-                               const CalibrationRunOptions& options,
-                               const Eigen::VectorXd& initial_error = Eigen::VectorXd());
+FitFunction makeCalibrationRunFit(const KinematicModel& model, const std::vector<int>& candidates,
+                                  const CalibrationRunOptions& options,
+                                  const Eigen::VectorXd& initial_error = Eigen::VectorXd());
 
 /// Scheme, status, message, counts, before / after / training statistics, the folds (indices,
 /// status, statistics) and the per-pose table (pose, fold, source line, residual, error, before).
