@@ -110,6 +110,10 @@ Figure selectionFigure(const ModelSelection& s) {
   Figure f;
   f.title = "Which parameter set predicts best";
   f.subtitle = fmt::format("leave one configuration out, {} configurations", s.group_count);
+  if (!s.candidates.empty() && std::isfinite(s.candidates.front().press_orientation_rms_deg)) {
+    f.subtitle += "; chosen by position and orientation together, in sigmas";
+  }
+  f.legend = "bottom right";
   f.x.label = "number of parameters";
   f.y.label = "held-out position RMS (mm)";
   FigureSeries press, exact, chosen, paper;
@@ -174,8 +178,8 @@ std::string selectionSection(const CalibrationReport& r, const FigureText& figur
         "fitted, from all numerically identifiable parameters down through the paper's rule. "
         "For each, the error on a configuration left out of the fit was estimated from the fit "
         "itself (block PRESS: the leave-one-out residual (I − H)⁻¹ r of each configuration's "
-        "rows). The set kept is the smallest whose estimated held-out error is within one "
-        "standard error of the best: a parameter stays only when the data show it helps.\n\n";
+        "rows). The paper's set (k(J) ≤ 100) is kept unless another candidate predicts better "
+        "by more than one standard error; then that one is taken.\n\n";
   md += s.message + ".\n\n";
   md += figure("selection", "Estimated held-out error against the number of parameters");
   if (s.ok && (!s.added_vs_paper.empty() || !s.removed_vs_paper.empty())) {

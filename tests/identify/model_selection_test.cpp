@@ -69,7 +69,6 @@ TEST(ModelSelection, PressAgreesWithExactLeaveOneOutOnSimulatedData) {
     ASSERT_TRUE(s.ok) << s.message;
     const int last = static_cast<int>(s.candidates.size()) - 1;
     addExactLeaveOneOut(sim.model, sim.data, options, {0, s.chosen, s.paper, last}, &s);
-    std::cout << s.curveText() << s.briefReport(sim.model);
     expectPressNearExact(s, sigma < 0.05 ? "sigma 0.02" : "sigma 0.1");
     // The curve rises below the paper's point: removing real errors costs accuracy.
     EXPECT_LT(s.candidates[static_cast<size_t>(s.chosen)].press_rms_mm,
@@ -103,7 +102,6 @@ TEST(ModelSelection, PressAgreesWithExactLeaveOneOutOnTheUr10eData) {
   ModelSelection s = selectModel(model, data, defaultFreeParameters(model), options);
   ASSERT_TRUE(s.ok) << s.message;
   addExactLeaveOneOut(model, data, options, {0, s.chosen, s.paper}, &s);
-  std::cout << s.curveText() << s.briefReport(model);
   expectPressNearExact(s, "UR10e");
 }
 
