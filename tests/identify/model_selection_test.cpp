@@ -218,6 +218,21 @@ TEST(CrossValidationByConfiguration, PoseLabelsGroupRowsWithDifferentJointValues
   EXPECT_EQ(configurationGroups(data), (std::vector<int>{0, 0, 1, 1, 2, 2}));
 }
 
+TEST(CrossValidationByConfiguration, ThePoseColumnOfAFileLabelsTheConfiguration) {
+  const KinematicModel model = builtinModel("irb140");
+  const std::string text =
+      "pose,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,x_mm,y_mm,z_mm\n"
+      "A,0,10,20,0,30,0,500,0,600\n"
+      "A,0,10,20,0,30,0.001,510,0,600\n"
+      "B,5,10,20,0,30,0,500,40,600\n"
+      "C,9,10,20,0,30,0,500,80,600\n"
+      "B,5,10,20,0,30,0.002,500,41,600\n";
+  const MeasurementSet data = parseMeasurementCsv(text, "labels.csv", model);
+  ASSERT_EQ(data.size(), 5);
+  EXPECT_EQ(data.measurements[0].pose, "A");
+  EXPECT_EQ(configurationGroups(data), (std::vector<int>{0, 0, 1, 2, 1}));
+}
+
 // Row-wise leave-one-out leaves the other targets of the held-out configuration in training:
 // it is optimistic. Holding out whole configurations is not.
 TEST(CrossValidationByConfiguration, GroupLeaveOneOutIsHonestWhereRowLeaveOneOutIsNot) {
