@@ -96,6 +96,7 @@ add_library(kincal
   src/identify/variance_components.cpp
   src/identify/setup_diagnosis.cpp
   src/identify/cross_validation.cpp
+  src/identify/model_selection.cpp
   src/identify/frame_registration.cpp
   src/campaign/study.cpp
   src/io/atomic_file.cpp

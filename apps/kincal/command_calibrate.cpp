@@ -53,6 +53,7 @@ struct CalibrateOptions {
   std::string scaling = "paper";
   std::string solver = "kincal";
   bool no_reanalyze = false;
+  std::string select = "cv";  ///< --select: how the parameter set is chosen
   SolverOptions solver_options;
   std::vector<std::string> free, fixed, only;
   CsvCliOptions csv;
@@ -92,7 +93,8 @@ std::vector<int> frameParameters(const KinematicModel& model, const std::vector<
   return out;
 }
 
-/// Parses --cross-validate: none, holdout[:FRACTION], kfold[:K], loo, auto.
+/// Parses --cross-validate: none, holdout[:FRACTION], kfold[:K], loo, auto. `poses`: the
+/// number of configurations (folds hold out whole ones).
 std::optional<CrossValidationOptions> crossValidationFrom(const std::string& text, int poses) {
   std::string scheme = text;
   std::string argument;
@@ -153,6 +155,58 @@ nlohmann::json accuracyJson(const MeasurementErrors& before, const MeasurementEr
   return out;
 }
 
+// ---- Parameter-set selection (--select) ---------------------------------------------------
+
+/// --select: cv (default) or paper.
+ParameterSelection selectionFrom(const std::string& text) {
+  ParameterSelection selection = ParameterSelection::kCrossValidation;
+  if (!parseParameterSelection(text, &selection)) {
+    throw InputError("--select '" + text + "' not understood; expected cv or paper");
+  }
+  return selection;
+}
+
+/// The settings of runCalibration from the command line.
+CalibrationRunOptions runOptionsFrom(const CalibrateOptions& o,
+                                     const IdentifiabilityOptions& analysis_options) {
+  CalibrationRunOptions run_options;
+  run_options.analysis = analysis_options;
+  run_options.solver = o.solver_options;
+  run_options.reanalyze_at_estimate = !o.no_reanalyze;
+  run_options.selection = selectionFrom(o.select);
+  return run_options;
+}
+
+/// Exact leave-one-configuration-out refits of the chosen, the paper's and the largest
+/// candidate, for the curve, when there are few enough configurations for it to be quick.
+void addExactPoints(const KinematicModel& model, const MeasurementSet& data,
+                    const CalibrationRunOptions& run_options, ModelSelection& selection) {
+  constexpr int kMaxConfigurationsForExactPoints = 200;
+  if (selection.group_count > kMaxConfigurationsForExactPoints || !selection.ok) return;
+  ModelSelectionOptions options;
+  options.analysis = run_options.analysis;
+  options.solver = run_options.solver;
+  options.redundancy_condition = run_options.redundancy_condition;
+  addExactLeaveOneOut(model, data, options, {0, selection.chosen, selection.paper}, &selection);
+}
+
+/// What the selection printed: the parameters removed on the way to the chosen set and why,
+/// the curve, and the choice against the paper's rule.
+void printSelection(const CalibrationRun& run, const KinematicModel& model) {
+  const IdentifiabilityResult& a = run.analysis;
+  fmt::print("{} candidate parameters, {} equations; numerical rank {}\n", a.candidates.size(),
+             a.equations, a.numerical_rank);
+  if (!a.steps.empty()) fmt::print("removed, weakest first, on the way to the chosen set:\n");
+  for (const EliminationStep& s : a.steps) {
+    fmt::print("  {:>2} -> {:>2}  remove {:<12} k {:9.3g} -> {:9.3g}  {}\n", s.parameters_before,
+               s.parameters_before - 1, s.name, s.condition_before, s.condition_after,
+               s.explanation);
+  }
+  fmt::print("{}{}", run.selection->curveText(), run.selection->briefReport(model));
+}
+
+// ---- end of parameter-set selection --------------------------------------------------------
+
 /// Analyses the candidates and solves, with the solver asked for, from `start`. Prints nothing
 /// but warnings; printRun says what was found.
 CalibrationRun solveProblem(const CalibrateOptions& o, const KinematicModel& model,
@@ -201,11 +255,13 @@ CalibrationRun solveProblem(const CalibrateOptions& o, const KinematicModel& mod
     result.error = start;
     return run;
   }
-  if (o.solver == "kincal") {
-    CalibrationRunOptions run_options;
-    run_options.analysis = analysis_options;
-    run_options.solver = o.solver_options;
-    run_options.reanalyze_at_estimate = !o.no_reanalyze;
+  const CalibrationRunOptions run_options = runOptionsFrom(o, analysis_options);
+  if (run_options.selection == ParameterSelection::kCrossValidation) {
+    run = runCalibration(model, data, candidates, run_options, start);
+    if (o.solver != "kincal" && run.selection && run.selection->ok) {
+      result = solve(o, model, data, run.analysis.identifiable);
+    }
+  } else if (o.solver == "kincal") {
     run = runCalibration(model, data, candidates, run_options, start);
   } else {
     analyzeAtStart();
@@ -219,8 +275,13 @@ CalibrationRun solveProblem(const CalibrateOptions& o, const KinematicModel& mod
   return run;
 }
 
-/// The identifiability analyses of a run, as the user reads them.
-void printRun(const CalibrationRun& run, double threshold) {
+/// The identifiability analyses of a run (or the choice of the parameter set), as the user
+/// reads them.
+void printRun(const CalibrationRun& run, const KinematicModel& model, double threshold) {
+  if (run.selection) {
+    printSelection(run, model);
+    return;
+  }
   fmt::print("{}", describeIdentifiability(run.nominal_analysis, threshold));
   if (run.stages == 2) {
     fmt::print("re-analysis at the estimate changed the identifiable set; solved again:\n{}",
@@ -384,7 +445,7 @@ int runCalibrate(CalibrateOptions o) {
   o.solver_options.validate();
   validateSetUp(o.setup);
   const std::optional<CrossValidationOptions> cv_options =
-      crossValidationFrom(o.cross_validate, data.size());
+      crossValidationFrom(o.cross_validate, groupCount(configurationGroups(data)));
   if (o.register_frames != "auto" && o.register_frames != "none" &&
       o.register_frames != "world" && o.register_frames != "world+tool") {
     throw InputError("--register '" + o.register_frames +
@@ -475,7 +536,7 @@ int runCalibrate(CalibrateOptions o) {
   std::optional<SetUpDiagnosis> diagnosis;
   if (run.result.usable() && quality.poor) diagnosis = diagnoseForPoorFit(o, given_model, measured);
   if (run.result.usable() && refusePoorFit(o, quality, frames, run.result)) {
-    printRun(run, o.threshold);
+    printRun(run, model, o.threshold);
     fmt::print("{}", run.result.briefReport());
     if (!o.json.empty()) {
       writeJson({{"command", "calibrate"}, {"model", model.name}, {"data", o.data},
@@ -499,7 +560,8 @@ int runCalibrate(CalibrateOptions o) {
       weights = std::move(w);
     }
   }
-  printRun(run, o.threshold);
+  if (run.selection) addExactPoints(model, data, runOptionsFrom(o, analysis_options), *run.selection);
+  printRun(run, model, o.threshold);
   CalibrationResult& result = run.result;
   // ---- end of the solve ----
   fmt::print("{}", result.briefReport());
@@ -515,6 +577,8 @@ int runCalibrate(CalibrateOptions o) {
   report["parameters"] = parametersToJson(model);
   if (frames) report["frames"] = toJson(*frames, model);
   report["identifiability"] = toJson(run.analysis);
+  report["parameter_selection"] = parameterSelectionName(selectionFrom(o.select));
+  if (run.selection) report["selection"] = toJson(*run.selection, model);
   report["calibration"] = toJson(result, model);
   report["fit_quality"] = toJson(quality);
   report["start_quality"] = toJson(registered_quality);
@@ -587,8 +651,9 @@ int runCalibrate(CalibrateOptions o) {
 
   if (cv_options && o.solver == "kincal") {
     SolverOptions solver = o.solver_options;
+    // With --select cv the choice is made again inside every fold (nested cross-validation).
     const FitFunction calibrated_fit =
-        makeCalibrationFit(model, candidates, analysis_options, solver, start);
+        makeCalibrationRunFit(model, candidates, runOptionsFrom(o, analysis_options), start);
     const FitFunction frames_fit = makeCalibrationFit(model, frameParameters(model, candidates),
                                                       analysis_options, solver, start);
     FittedModel nominal;
@@ -600,8 +665,11 @@ int runCalibrate(CalibrateOptions o) {
       human.cross_validation_frames_only = crossValidate(data, *cv_options, frames_fit, {}, nominal);
     }
     const CrossValidationResult& cv = *human.cross_validation;
-    std::string line = fmt::format("cross-validation ({}, {} folds), error on held-out poses:",
-                                   crossValidationSchemeName(cv.scheme), cv.fold_count);
+    std::string line = fmt::format(
+        "cross-validation ({}, {} folds of whole configurations: {} configurations, {} "
+        "measurements{}), error on held-out poses:",
+        crossValidationSchemeName(cv.scheme), cv.fold_count, cv.group_count, cv.pose_count,
+        run.selection ? "; nested: the parameter set chosen again inside every fold" : "");
     if (human.cross_validation_frames_only && human.cross_validation_frames_only->usable()) {
       const CrossValidationResult& f = *human.cross_validation_frames_only;
       line += fmt::format(" frames only rms {:.4f} mm, max {:.4f} mm", f.after.rms_mm,
@@ -639,6 +707,7 @@ int runCalibrate(CalibrateOptions o) {
       report["cross_validation_given_weights"] = toJson(g);
     }
     report["cross_validation"] = toJson(cv);
+    report["cross_validation"]["nested_selection"] = run.selection.has_value();
     if (human.cross_validation_frames_only) {
       report["cross_validation_frames_only"] = toJson(*human.cross_validation_frames_only);
     }
@@ -698,7 +767,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
   sub->add_option("--validation", o->validation,
                   "Measurement CSV of poses not used for fitting, to report accuracy on");
   sub->add_option("--cross-validate", o->cross_validate,
-                  "Accuracy on held-out poses: none, auto (kfold:5 from 10 measurements), "
+                  "Accuracy on held-out configurations: none, auto (kfold:5 from 10 configurations), "
                   "holdout[:FRACTION], kfold[:K] or loo")
       ->capture_default_str();
   sub->add_option("--register", o->register_frames,
@@ -712,11 +781,18 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
                   "Also write the calibrated model as URDF (corrections in the joint origins)");
   sub->add_option("--export-table", o->export_table,
                   "Also write the parameter table (.md Markdown, .csv CSV)");
-  sub->add_option("--threshold", o->threshold, "Remove parameters while k(J) is above this")
+  sub->add_option("--threshold", o->threshold,
+                  "--select paper: remove parameters while k(J) is above this (--select cv: "
+                  "marks the paper's point on the curve)")
       ->capture_default_str();
   sub->add_option("--scaling", o->scaling, "Column scaling: paper, unit-norm or none")
       ->capture_default_str();
   sub->add_option("--solver", o->solver, "kincal (Levenberg-Marquardt) or ceres")
+      ->capture_default_str();
+  sub->add_option("--select", o->select,
+                  "How the parameter set is chosen: cv (the prefix of the elimination path with "
+                  "the lowest estimated held-out error, against the paper's set) or paper "
+                  "(remove while k(J) > --threshold)")
       ->capture_default_str();
   sub->add_flag("--no-reanalyze", o->no_reanalyze,
                 "Keep the identifiable set found at the nominal geometry (no second stage)");

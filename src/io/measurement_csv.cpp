@@ -802,7 +802,10 @@ class CsvParser : detail::CsvMessages {
 
   /// Reads `field` of `column` into `row`.
   void readField(const Column& column, const std::string& field, int line, RowValues* row) {
-    if (column.kind == ColumnKind::kPose) return;
+    if (column.kind == ColumnKind::kPose) {
+      row->m.pose = field;
+      return;
+    }
     if (column.kind == ColumnKind::kInstrument) {
       row->instrument = field;
       return;

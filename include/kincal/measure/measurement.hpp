@@ -50,6 +50,10 @@ struct Measurement {
   /// rad. Empty when simulated. Kept so that a misread convention can be tested afterwards.
   std::vector<double> orientation_values;
   std::string orientation_convention;  ///< "rpy", "quaternion", "axis-angle", "matrix" or ""
+  /// Label of the robot configuration (the file's `pose` column; empty when none). Rows with
+  /// the same label, like rows with the same joint values, are one configuration: held out
+  /// together by cross-validation.
+  std::string pose;
 
   /// Residual rows this measurement contributes: 3, or 6 with orientation.
   int rows() const { return has_orientation ? 6 : 3; }
