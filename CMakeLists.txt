@@ -74,10 +74,16 @@ add_library(kincal
   src/measure/robust_loss.cpp
   src/measure/measurement_residuals.cpp
   src/measure/suspicious_measurements.cpp
+  src/measure/constraint_measurement.cpp
+  src/measure/constraint_residuals.cpp
+  src/measure/constraint_metrics.cpp
+  src/identify/constraint_identifiability.cpp
+  src/identify/constraint_calibration.cpp
   src/identify/calibration_pipeline.cpp
   src/identify/ceres_calibration.cpp
   src/campaign/monte_carlo.cpp
   src/campaign/simulation.cpp
+  src/campaign/constraint_simulation.cpp
   src/deploy/inverse_kinematics.cpp
   src/deploy/compensation.cpp
   src/identify/observability.cpp
@@ -100,6 +106,7 @@ add_library(kincal
   src/io/study_figures.cpp
   src/io/plan_csv.cpp
   src/io/calibration_report.cpp
+  src/io/socket_data.cpp
   ${KINCAL_BUILTIN_CPP}
 )
 add_library(kincal::kincal ALIAS kincal)

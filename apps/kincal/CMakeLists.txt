@@ -7,6 +7,7 @@ add_executable(kincal_cli
   command_simulate.cpp
   command_analyze.cpp
   command_calibrate.cpp
+  constraint_calibrate.cpp
   command_evaluate.cpp
   command_study.cpp
   command_compensate.cpp

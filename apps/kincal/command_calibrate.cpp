@@ -7,6 +7,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "constraint_calibrate.hpp"
 #include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/measure/error_statistics.hpp"
@@ -451,7 +452,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
       "Identify parameter errors from measurements; write the calibrated model and a report");
   sub->add_option("--model", o->model, "Built-in model name, model YAML or URDF file")
       ->capture_default_str();
-  sub->add_option("--data", o->data, "Measurement CSV")->required();
+  CLI::Option* data = sub->add_option("--data", o->data, "Measurement CSV");
   sub->add_option("--urdf-base", o->urdf.base_link,
                   "With a URDF model: the link the chain starts at (default: the root)");
   sub->add_option("--urdf-tip", o->urdf.tip_link,
@@ -499,7 +500,20 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
                   "a smaller model for few or noisy measurements")
       ->delimiter(',');
   addCsvOptions(sub, &o->csv);
-  return [o] { return runCalibrate(*o); };
+  // Constraint rows (ball in socket) instead of measurements: constraint_calibrate.cpp.
+  auto constraints = std::make_shared<ConstraintCliOptions>();
+  data->excludes(addConstraintOptions(sub, constraints.get()));
+  sub->callback([o, constraints] {
+    if (o->data.empty() && !constraintPathRequested(*constraints)) {
+      throw CLI::RequiredError("--data (or --sockets)");
+    }
+  });
+  return [o, constraints] {
+    if (!constraintPathRequested(*constraints)) return runCalibrate(*o);
+    return runConstraintCalibration(
+        *constraints, {o->model, o->output, o->json, o->export_urdf, o->urdf, o->threshold,
+                       o->solver_options.max_iterations, o->free, o->fixed});
+  };
 }
 
 }  // namespace kincal::cli

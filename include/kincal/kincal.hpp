@@ -24,6 +24,9 @@
 #include "kincal/model/units.hpp"
 
 // measure
+#include "kincal/measure/constraint_measurement.hpp"
+#include "kincal/measure/constraint_metrics.hpp"
+#include "kincal/measure/constraint_residuals.hpp"
 #include "kincal/measure/error_statistics.hpp"
 #include "kincal/measure/measurement.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
@@ -34,6 +37,8 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/ceres_calibration.hpp"
 #include "kincal/identify/column_scaling.hpp"
+#include "kincal/identify/constraint_calibration.hpp"
+#include "kincal/identify/constraint_identifiability.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/identify/frame_registration.hpp"
 #include "kincal/identify/identifiability.hpp"
@@ -42,6 +47,7 @@
 #include "kincal/identify/uncertainty.hpp"
 
 // campaign
+#include "kincal/campaign/constraint_simulation.hpp"
 #include "kincal/campaign/monte_carlo.hpp"
 #include "kincal/campaign/planning_comparison.hpp"
 #include "kincal/campaign/pose_planning.hpp"
@@ -63,5 +69,6 @@
 #include "kincal/io/parameter_table.hpp"
 #include "kincal/io/plan_csv.hpp"
 #include "kincal/io/program_csv.hpp"
+#include "kincal/io/socket_data.hpp"
 #include "kincal/io/study_figures.hpp"
 #include "kincal/io/urdf.hpp"

@@ -1,0 +1,234 @@
+// kincal calibrate --sockets: fit a robot to ball-in-socket recordings, trained on some tool
+// positions and tested on the others.
+#include "constraint_calibrate.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "cli_support.hpp"
+#include "kincal/identify/constraint_calibration.hpp"
+#include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/input_error.hpp"
+#include "kincal/io/gnuplot_figure.hpp"
+#include "kincal/io/model_yaml.hpp"
+#include "kincal/io/socket_data.hpp"
+#include "kincal/io/urdf.hpp"
+#include "kincal/measure/constraint_metrics.hpp"
+#include "kincal/model/units.hpp"
+
+namespace kincal::cli {
+namespace {
+
+/// "50mm", "50 mm", "0.05m" or "50" (mm) as millimetres.
+double lengthOption_mm(const std::string& text, const std::string& what) {
+  size_t end = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &end);
+  } catch (const std::exception&) {
+    throw InputError(fmt::format("{}: '{}' is not a length; expected e.g. 50mm", what, text));
+  }
+  std::string unit = text.substr(end);
+  unit.erase(std::remove(unit.begin(), unit.end(), ' '), unit.end());
+  double scale = 1.0;
+  if (!unit.empty()) {
+    const std::optional<LengthUnit> parsed = parseLengthUnit(unit);
+    if (!parsed) {
+      throw InputError(fmt::format("{}: unit '{}' not understood; expected mm, cm or m", what, unit));
+    }
+    scale = millimetresPer(*parsed);
+  }
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw InputError(fmt::format("{}: '{}' is not a positive length", what, text));
+  }
+  return value * scale;
+}
+
+SocketReadOptions readOptions(const ConstraintCliOptions& o) {
+  SocketReadOptions r;
+  const std::optional<AngleUnit> angle = parseAngleUnit(o.angle_unit);
+  if (!angle) throw InputError("--angle-unit '" + o.angle_unit + "' not understood; expected rad or deg");
+  r.angle_scale = radiansPer(*angle);
+  if (!o.socket_distance.empty()) r.socket_distance_mm = lengthOption_mm(o.socket_distance, "--socket-distance");
+  r.distance_sigma_mm = positiveNumberOption(fmt::format("{}", o.distance_sigma_mm), "--distance-sigma-mm");
+  r.contact_sigma_mm = positiveNumberOption(fmt::format("{}", o.contact_sigma_mm), "--contact-sigma-mm");
+  return r;
+}
+
+void checkTrainPositions(const ConstraintSet& set, const std::vector<std::string>& train) {
+  const std::vector<std::string> known = toolPositions(set);
+  for (const std::string& name : train) {
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw InputError(fmt::format("--train: no tool position '{}'; the data have {}", name, list));
+    }
+  }
+}
+
+void printTable(const std::string& label, const ConsistencyReport& before,
+                const ConsistencyReport& after) {
+  for (size_t p = 0; p < after.positions.size(); ++p) {
+    const PositionConsistency& b = before.positions[p];
+    const PositionConsistency& a = after.positions[p];
+    fmt::print("  {:<6} {:<16} {:>3} configs  consistency {:7.3f} -> {:6.3f} mm   distance "
+               "error {:6.3f} -> {:6.3f} mm\n",
+               label, a.position, a.configurations, b.mean_mm, a.mean_mm, b.distance_error_mm,
+               a.distance_error_mm);
+  }
+  int configurations = 0;
+  for (const PositionConsistency& p : after.positions) configurations += p.configurations;
+  fmt::print("  {:<6} {:<16} {:>3} configs  consistency {:7.3f} -> {:6.3f} mm (mean over "
+             "positions {:.3f} -> {:.3f})\n",
+             label, "all", configurations, before.mean_mm, after.mean_mm,
+             before.position_mean_mm, after.position_mean_mm);
+}
+
+nlohmann::json accuracyJson(const ConsistencyReport& before, const ConsistencyReport& after) {
+  return {{"before", toJson(before)}, {"after", toJson(after)}};
+}
+
+void drawFigure(const std::string& base, const ConsistencyReport& train_before,
+                const ConsistencyReport& train_after, const ConsistencyReport& test_before,
+                const ConsistencyReport& test_after) {
+  Figure f;
+  f.title = "Consistency error per tool position";
+  f.subtitle = "mean distance of the predicted ball centre from its socket's centroid";
+  f.x.label = "tool position (T: trained on, H: held out)";
+  f.y.label = "consistency error (mm)";
+  f.y.log_scale = true;
+  FigureSeries nominal, calibrated;
+  nominal.name = "nominal model";
+  calibrated.name = "calibrated";
+  nominal.style = calibrated.style = SeriesStyle::kBoxes;
+  nominal.color = "#b0b0b0";
+  calibrated.color = "#1f77b4";
+  double x = 0.0;
+  auto add = [&](const ConsistencyReport& b, const ConsistencyReport& a, const char* tag) {
+    for (size_t p = 0; p < a.positions.size(); ++p) {
+      x += 1.0;
+      nominal.x.push_back(x - 0.2);
+      calibrated.x.push_back(x + 0.2);
+      nominal.y.push_back(b.positions[p].mean_mm);
+      calibrated.y.push_back(a.positions[p].mean_mm);
+      nominal.labels.push_back("");
+      calibrated.labels.push_back(fmt::format("{} {}", tag, a.positions[p].position));
+    }
+  };
+  add(train_before, train_after, "T");
+  add(test_before, test_after, "H");
+  f.box_width = 0.35;
+  f.x.min = 0.3;
+  f.x.max = x + 0.7;
+  f.series = {nominal, calibrated};
+  const RenderedFigure out = renderFigure(f, base);
+  fmt::print("figure: {}\n", out.png_path);
+}
+
+}  // namespace
+
+CLI::Option* addConstraintOptions(CLI::App* command, ConstraintCliOptions* o) {
+  CLI::Option* sockets = command->add_option("--sockets", o->sockets,
+                      "Ball-in-socket recordings: a folder of tool positions, each with "
+                      "hole_<k>.csv files (joint values per line), instead of --data");
+  command->add_option("--socket-distance", o->socket_distance,
+                      "Known distance between consecutive sockets of a tool position (50mm)");
+  command->add_option("--distance-sigma-mm", o->distance_sigma_mm,
+                      "Standard deviation of the socket distance (mm)")->capture_default_str();
+  command->add_option("--contact-sigma-mm", o->contact_sigma_mm,
+                      "Standard deviation of a ball in its socket, per axis (mm)")
+      ->capture_default_str();
+  command->add_option("--socket-angle-unit", o->angle_unit,
+                      "Unit of the joint values in the socket files (rad or deg)")
+      ->capture_default_str();
+  command->add_option("--train", o->train,
+                      "With --sockets: fit on these tool positions only; the others are held "
+                      "out and reported as a test")
+      ->delimiter(',');
+  command->add_option("--outliers", o->outlier_factor,
+                      "With --sockets: set aside configurations further than this many times "
+                      "the median distance from their socket's centroid, once, and refit "
+                      "(0: keep all)")
+      ->capture_default_str();
+  command->add_option("--figure", o->figure,
+                      "With --sockets: draw the consistency before and after (PATH.png, .svg)");
+  return sockets;
+}
+
+bool constraintPathRequested(const ConstraintCliOptions& options) { return !options.sockets.empty(); }
+
+int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
+  const KinematicModel model = loadModelForCli(shared.model, shared.urdf);
+  const ConstraintSet all = readSocketFolder(o.sockets, model, readOptions(o));
+  validateConstraintSet(all, model);
+  checkTrainPositions(all, o.train);
+  requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
+  const ConstraintSet train = o.train.empty() ? all : selectPositions(all, o.train, true);
+  const ConstraintSet test = o.train.empty() ? ConstraintSet() : selectPositions(all, o.train, false);
+  fmt::print("model {}: {} parameters; sockets {}: {} tool positions, {} groups, {} "
+             "configurations, {} known distances\n",
+             model.name, parameterCount(model), o.sockets, toolPositions(all).size(),
+             all.groups.size(), configurationCount(all), all.distances.size());
+
+  IdentifiabilityOptions analysis_options;
+  analysis_options.condition_threshold = shared.threshold;
+  analysis_options.scaling = ColumnScaling::kUnitNorm;
+  analysis_options.validate();
+  const std::vector<int> candidates = chooseCandidates(model, shared.free, shared.fixed);
+  const Eigen::VectorXd start = constraintClosedFormStart(model, train);
+  const ConstraintIdentifiability analysis =
+      analyzeConstraintIdentifiability(model, train, candidates, analysis_options, start);
+  for (const std::string& w : analysis.warnings) fmt::print("{}\n", w);
+  fmt::print("{}", describeIdentifiability(analysis.analysis, shared.threshold));
+
+  ConstraintCalibrationOptions solver;
+  solver.max_iterations = shared.max_iterations;
+  solver.outlier_factor = o.outlier_factor;
+  const ConstraintCalibrationResult result =
+      calibrateConstraints(model, train, analysis.analysis.identifiable, solver, start);
+  fmt::print("solver: {} after {} iterations: {}\n", statusName(result.status), result.iterations,
+             result.message);
+  if (!result.usable()) {
+    fmt::print(stderr, "kincal: the calibration must not be used: {}\n", result.message);
+    return kExitNumerical;
+  }
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
+  const ConsistencyReport train_before = constraintConsistency(model, train, zero);
+  const ConsistencyReport train_after = constraintConsistency(model, train, result.error);
+  const ConsistencyReport fitted_after = constraintConsistency(model, result.fitted, result.error);
+  fmt::print("consistency error, nominal -> calibrated:\n");
+  printTable("train", train_before, train_after);
+  if (!result.outliers.empty()) {
+    fmt::print("  train without the {} outliers: {:.3f} mm\n", result.outliers.size(),
+               fitted_after.mean_mm);
+  }
+  nlohmann::json doc = {{"model", model.name},
+                        {"sockets", o.sockets},
+                        {"train_positions", toolPositions(train)},
+                        {"identifiability", toJson(analysis)},
+                        {"calibration", toJson(result, model)},
+                        {"train", accuracyJson(train_before, train_after)},
+                        {"train_without_outliers", toJson(fitted_after)}};
+  ConsistencyReport test_before, test_after;
+  if (!test.groups.empty()) {
+    test_before = constraintConsistency(model, test, zero);
+    test_after = constraintConsistency(model, test, result.error);
+    printTable("test", test_before, test_after);
+    doc["test_positions"] = toolPositions(test);
+    doc["test"] = accuracyJson(test_before, test_after);
+  }
+  const KinematicModel calibrated = withCorrections(model, result.error);
+  if (!shared.output.empty()) writeModelYaml(calibrated, shared.output);
+  if (!shared.json.empty()) writeJson(doc, shared.json);
+  if (!shared.export_urdf.empty()) {
+    UrdfExportOptions urdf;
+    urdf.tcp_link = "ball_link";
+    writeUrdf(calibrated, shared.export_urdf, urdf);
+  }
+  if (!o.figure.empty()) drawFigure(o.figure, train_before, train_after, test_before, test_after);
+  return kExitOk;
+}
+
+}  // namespace kincal::cli

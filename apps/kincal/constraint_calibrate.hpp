@@ -1,0 +1,44 @@
+// kincal calibrate --sockets: calibration from ball-in-socket recordings (no instrument).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "kincal/io/urdf.hpp"
+
+namespace kincal::cli {
+
+/// The options of the constraint path of `kincal calibrate`.
+struct ConstraintCliOptions {
+  std::string sockets;            ///< folder of tool positions with hole_<k>.csv files
+  std::string socket_distance;    ///< "50mm", "50" (mm) or "0.05m"; empty: none known
+  double distance_sigma_mm = 0.1;
+  double contact_sigma_mm = 0.05;
+  std::string angle_unit = "rad";
+  std::vector<std::string> train;  ///< tool positions to fit; the others are held out
+  double outlier_factor = 0.0;     ///< 0: none; > 1: one pass at this multiple of the median
+  std::string figure;              ///< figure base path (PNG, SVG, CSV, .gp); empty: none
+};
+
+/// What the constraint path shares with the tracker path of `kincal calibrate`.
+struct SharedCalibrateInputs {
+  std::string model, output, json, export_urdf;
+  UrdfImportOptions urdf;
+  double threshold = 100.0;
+  int max_iterations = 200;
+  std::vector<std::string> free, fixed;
+};
+
+/// Adds --sockets, --socket-distance, --distance-sigma-mm, --contact-sigma-mm, --train,
+/// --outliers and --figure to `calibrate`; returns the --sockets option.
+CLI::Option* addConstraintOptions(CLI::App* command, ConstraintCliOptions* options);
+
+/// True when the command line asks for the constraint path.
+bool constraintPathRequested(const ConstraintCliOptions& options);
+
+/// Runs the constraint calibration; returns the exit code.
+int runConstraintCalibration(const ConstraintCliOptions& options,
+                             const SharedCalibrateInputs& shared);
+
+}  // namespace kincal::cli

@@ -1,0 +1,81 @@
+// kincal: calibration from fixed points, known distances and planes (no external instrument).
+//
+// The residuals are those of constraint_residuals.hpp: each group's centre (or plane) is
+// eliminated by its least-squares value, so the unknowns are the robot's parameter errors alone.
+// The procedure:
+//   1. closed-form start (constraintClosedFormStart): at the nominal joint geometry, the TCP
+//      offset on the flange (tool.x/y/z) and every group's centre by one linear least-squares
+//      solve of  R_i t - c_g = -o_i  (flange pose R_i, o_i of configuration i);
+//   2. Levenberg-Marquardt on the chosen parameters, unit-norm column scaling, the damping
+//      schedule of levenberg_marquardt.hpp;
+//   3. optionally, one outlier pass: configurations whose point lies further from its group's
+//      centroid than `outlier_factor` times the median of those distances are set aside, and
+//      the fit is repeated from where it stopped.
+//
+//   ConstraintCalibrationOptions options;
+//   Eigen::VectorXd start = constraintClosedFormStart(model, set);
+//   ConstraintCalibrationResult r = calibrateConstraints(model, set, parameters, options, start);
+//   if (r.usable()) writeModelYaml(withCorrections(model, r.error), "calibrated.yaml");
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "kincal/identify/levenberg_marquardt.hpp"
+#include "kincal/measure/constraint_measurement.hpp"
+
+namespace kincal {
+
+/// Settings of a constraint calibration.
+struct ConstraintCalibrationOptions {
+  double mu0 = 1e-3;           ///< initial damping
+  double lambda = 5.0;         ///< damping factor (> 1)
+  int max_iterations = 200;    ///< accepted and rejected steps together
+  double cost_tolerance = 1e-15;  ///< relative decrease of the cost that counts as converged
+  double step_tolerance = 1e-13;  ///< relative scaled step that counts as converged
+  double max_mu = 1e12;        ///< give up when the damping exceeds this
+  /// Refuse a start whose column-scaled Jacobian has a larger condition number.
+  double max_condition = 1e8;
+  /// 0: keep every configuration. > 1: one outlier pass with this factor on the median.
+  double outlier_factor = 0.0;
+
+  /// Throws InputError on settings that cannot work.
+  void validate() const;
+};
+
+/// Outcome of a constraint calibration.
+struct ConstraintCalibrationResult {
+  SolverStatus status = SolverStatus::kInvalidProblem;
+  std::string message;
+  Eigen::VectorXd error;         ///< parameter errors, size parameterCount (mm, rad)
+  std::vector<int> parameters;   ///< the parameters identified
+  int iterations = 0;
+  double initial_cost = 0.0;     ///< |r|^2 at the start (sigma^2)
+  double final_cost = 0.0;       ///< |r|^2 at the end (sigma^2)
+  double condition = 0.0;        ///< of the column-scaled Jacobian at the start
+  ConstraintSet fitted;          ///< the rows fitted (the outliers removed)
+  std::vector<std::string> outliers;  ///< "group: source" of each configuration set aside
+
+  /// True when `error` may be used (converged, or iteration limit with finite values).
+  bool usable() const;
+};
+
+/// The TCP offset tool.x/y/z (when the model has them) found in closed form at the nominal
+/// joint geometry from the fixed-point groups, as an error vector (size parameterCount; zero
+/// elsewhere). Returns zero when the model has no such row or the solve is singular.
+Eigen::VectorXd constraintClosedFormStart(const KinematicModel& model, const ConstraintSet& set);
+
+/// Fits `parameters` to `set` from `initial_error` (empty: zero). The set must be valid.
+ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
+                                                 const ConstraintSet& set,
+                                                 const std::vector<int>& parameters,
+                                                 const ConstraintCalibrationOptions& options,
+                                                 const Eigen::VectorXd& initial_error = {});
+
+/// Status, message, iterations, costs, identified values with units, outliers.
+nlohmann::json toJson(const ConstraintCalibrationResult& result, const KinematicModel& model);
+
+}  // namespace kincal

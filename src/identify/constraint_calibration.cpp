@@ -1,0 +1,262 @@
+#include "kincal/identify/constraint_calibration.hpp"
+
+#include <fmt/core.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+
+#include "kincal/identify/identifiability.hpp"
+#include "kincal/input_error.hpp"
+#include "kincal/measure/constraint_metrics.hpp"
+#include "kincal/measure/constraint_residuals.hpp"
+#include "kincal/model/forward_kinematics.hpp"
+
+namespace kincal {
+namespace {
+
+/// Indices of tool.x, tool.y, tool.z when they are the last translations of the common chain
+/// along x, y and z; empty otherwise.
+std::vector<int> toolOffsetParameters(const KinematicModel& model) {
+  std::vector<int> out;
+  const char* names[3] = {"tool.x", "tool.y", "tool.z"};
+  for (int a = 0; a < 3; ++a) {
+    const int k = findParameter(model, names[a]);
+    if (k < 0) return {};
+    const ElementaryTransform& t = model.chain[k];
+    if (t.isRotation() || static_cast<int>(t.axis) != a || t.joint >= 0 || t.target >= 0) return {};
+    out.push_back(k);
+  }
+  for (size_t k = 0; k < model.chain.size(); ++k) {
+    const bool tool = std::find(out.begin(), out.end(), static_cast<int>(k)) != out.end();
+    if (!tool && model.chain[k].target < 0 && static_cast<int>(k) > out.front()) return {};
+  }
+  return out;
+}
+
+Eigen::MatrixXd scaledColumns(const Eigen::MatrixXd& J, Eigen::VectorXd* scales) {
+  scales->resize(J.cols());
+  for (Eigen::Index c = 0; c < J.cols(); ++c) {
+    const double n = J.col(c).norm();
+    (*scales)[c] = n > 0.0 ? 1.0 / n : 1.0;
+  }
+  return J * scales->asDiagonal();
+}
+
+Eigen::MatrixXd selectedColumns(const Eigen::MatrixXd& J, const std::vector<int>& parameters) {
+  Eigen::MatrixXd out(J.rows(), static_cast<Eigen::Index>(parameters.size()));
+  for (size_t c = 0; c < parameters.size(); ++c) out.col(c) = J.col(parameters[c]);
+  return out;
+}
+
+Eigen::VectorXd scaledValues(const Eigen::VectorXd& error, const std::vector<int>& parameters,
+                             const Eigen::VectorXd& scales) {
+  Eigen::VectorXd x(static_cast<Eigen::Index>(parameters.size()));
+  for (size_t c = 0; c < parameters.size(); ++c) x[c] = error[parameters[c]] / scales[c];
+  return x;
+}
+
+/// One Levenberg-Marquardt run; fills status, error, iterations, costs, condition.
+void levenbergMarquardt(const KinematicModel& model, const ConstraintSet& set,
+                        const std::vector<int>& parameters,
+                        const ConstraintCalibrationOptions& options,
+                        ConstraintCalibrationResult* r) {
+  ConstraintResiduals current = constraintResiduals(model, set, r->error, true);
+  double cost = current.values.squaredNorm();
+  r->initial_cost = cost;
+  double mu = options.mu0;
+  Eigen::VectorXd scales;
+  Eigen::MatrixXd Js = scaledColumns(selectedColumns(current.jacobian, parameters), &scales);
+  r->condition = conditionNumber(Js);
+  if (!(r->condition <= options.max_condition)) {
+    r->status = SolverStatus::kIllConditioned;
+    r->message = fmt::format(
+        "the data do not determine the parameters: condition number {:.3g} of the scaled "
+        "Jacobian (limit {:.3g}); run the identifiability analysis first",
+        r->condition, options.max_condition);
+    return;
+  }
+  r->status = SolverStatus::kIterationLimit;
+  r->message = "iteration limit reached";
+  const Eigen::Index p = static_cast<Eigen::Index>(parameters.size());
+  for (r->iterations = 0; r->iterations < options.max_iterations; ++r->iterations) {
+    const Eigen::MatrixXd A = Js.transpose() * Js;
+    const Eigen::VectorXd g = Js.transpose() * current.values;
+    const Eigen::VectorXd dx =
+        -(A + mu * Eigen::MatrixXd::Identity(p, p)).ldlt().solve(g);
+    Eigen::VectorXd trial_error = r->error;
+    for (Eigen::Index c = 0; c < p; ++c) trial_error[parameters[c]] += scales[c] * dx[c];
+    ConstraintResiduals trial = constraintResiduals(model, set, trial_error, true);
+    const double trial_cost = trial.values.squaredNorm();
+    if (std::isfinite(trial_cost) && trial_cost < cost) {
+      const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
+      const double step = dx.norm() / (scaledValues(r->error, parameters, scales).norm() + 1e-12);
+      r->error = trial_error;
+      current = std::move(trial);
+      cost = trial_cost;
+      Js = scaledColumns(selectedColumns(current.jacobian, parameters), &scales);
+      mu /= options.lambda;
+      if (decrease < options.cost_tolerance || step < options.step_tolerance) {
+        r->status = SolverStatus::kConverged;
+        r->message = "converged: the cost no longer decreases";
+        ++r->iterations;
+        break;
+      }
+    } else {
+      mu *= options.lambda;
+      if (mu > options.max_mu) {
+        // No step lowers the cost: at a minimum to rounding when the gradient is tiny.
+        const bool minimum = g.norm() <= 1e-8 * std::max(1.0, std::sqrt(cost));
+        r->status = minimum ? SolverStatus::kConverged : SolverStatus::kNoProgress;
+        r->message = minimum ? "converged: no step lowers the cost (gradient at rounding level)"
+                             : "no step lowers the cost";
+        break;
+      }
+    }
+  }
+  r->final_cost = cost;
+}
+
+/// The configurations kept after one outlier pass; records the removed ones.
+ConstraintSet withoutOutliers(const KinematicModel& model, const ConstraintSet& set,
+                              const Eigen::VectorXd& error, double factor,
+                              std::vector<std::string>* removed) {
+  const ConsistencyReport figures = constraintConsistency(model, set, error);
+  std::vector<double> all;
+  for (const GroupConsistency& g : figures.groups) {
+    for (double v : g.row_mm) all.push_back(std::abs(v));
+  }
+  std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+  const double limit = factor * all[all.size() / 2];
+  ConstraintSet out = set;
+  for (size_t g = 0; g < set.groups.size(); ++g) {
+    ConstraintGroup& group = out.groups[g];
+    const size_t minimum = group.kind == ConstraintKind::kPlane ? 4 : 3;
+    group.configurations.clear();
+    group.sources.clear();
+    size_t removed_here = 0;
+    for (size_t i = 0; i < set.groups[g].configurations.size(); ++i) {
+      const bool outlier = std::abs(figures.groups[g].row_mm[i]) > limit &&
+                           set.groups[g].configurations.size() - removed_here > minimum;
+      if (outlier) ++removed_here;
+      if (outlier) {
+        removed->push_back(set.groups[g].name + ": " +
+                           (i < set.groups[g].sources.size() ? set.groups[g].sources[i]
+                                                             : fmt::format("row {}", i + 1)));
+        continue;
+      }
+      group.configurations.push_back(set.groups[g].configurations[i]);
+      if (i < set.groups[g].sources.size()) group.sources.push_back(set.groups[g].sources[i]);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void ConstraintCalibrationOptions::validate() const {
+  if (!(mu0 > 0.0)) throw InputError(fmt::format("mu0 {}: expected a positive number", mu0));
+  if (!(lambda > 1.0)) throw InputError(fmt::format("lambda {}: expected a number above 1", lambda));
+  if (max_iterations < 1) {
+    throw InputError(fmt::format("max_iterations {}: expected at least 1", max_iterations));
+  }
+  if (!(outlier_factor == 0.0 || outlier_factor > 1.0)) {
+    throw InputError(
+        fmt::format("outlier factor {}: expected 0 (none) or a number above 1", outlier_factor));
+  }
+  if (!(max_condition > 1.0)) {
+    throw InputError(fmt::format("max_condition {}: expected a number above 1", max_condition));
+  }
+}
+
+bool ConstraintCalibrationResult::usable() const {
+  return (status == SolverStatus::kConverged || status == SolverStatus::kIterationLimit) &&
+         error.allFinite();
+}
+
+Eigen::VectorXd constraintClosedFormStart(const KinematicModel& model, const ConstraintSet& set) {
+  Eigen::VectorXd error = Eigen::VectorXd::Zero(parameterCount(model));
+  const std::vector<int> tool = toolOffsetParameters(model);
+  std::vector<int> groups;
+  int rows = 0;
+  for (size_t g = 0; g < set.groups.size(); ++g) {
+    if (set.groups[g].kind != ConstraintKind::kFixedPoint || set.groups[g].target >= 0) continue;
+    groups.push_back(static_cast<int>(g));
+    rows += 3 * static_cast<int>(set.groups[g].configurations.size());
+  }
+  if (tool.empty() || groups.empty()) return error;
+  const Eigen::Vector3d t_nominal(model.chain[tool[0]].nominal, model.chain[tool[1]].nominal,
+                                  model.chain[tool[2]].nominal);
+  const int unknowns = 3 + 3 * static_cast<int>(groups.size());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows, unknowns);
+  Eigen::VectorXd b(rows);
+  int row = 0;
+  for (size_t k = 0; k < groups.size(); ++k) {
+    for (const Eigen::VectorXd& q : set.groups[groups[k]].configurations) {
+      const Eigen::Isometry3d T = forwardKinematics(model, q, error);
+      const Eigen::Vector3d o = T.translation() - T.linear() * t_nominal;
+      A.block<3, 3>(row, 0) = T.linear();
+      A.block<3, 3>(row, 3 + 3 * static_cast<int>(k)) = -Eigen::Matrix3d::Identity();
+      b.segment<3>(row) = -o;
+      row += 3;
+    }
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  if (qr.rank() < unknowns) return error;
+  const Eigen::Vector3d t = qr.solve(b).head<3>();
+  for (int a = 0; a < 3; ++a) error[tool[a]] = t[a] - t_nominal[a];
+  return error;
+}
+
+ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
+                                                 const ConstraintSet& set,
+                                                 const std::vector<int>& parameters,
+                                                 const ConstraintCalibrationOptions& options,
+                                                 const Eigen::VectorXd& initial_error) {
+  options.validate();
+  ConstraintCalibrationResult r;
+  r.parameters = parameters;
+  r.error = initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
+  r.fitted = set;
+  if (parameters.empty()) {
+    r.message = "no parameters to identify";
+    return r;
+  }
+  if (constraintRowCount(set) < static_cast<int>(parameters.size())) {
+    r.message = fmt::format("{} residual rows for {} parameters", constraintRowCount(set),
+                            parameters.size());
+    return r;
+  }
+  levenbergMarquardt(model, set, parameters, options, &r);
+  if (!r.usable() || options.outlier_factor == 0.0) return r;
+  r.fitted = withoutOutliers(model, set, r.error, options.outlier_factor, &r.outliers);
+  if (r.outliers.empty()) return r;
+  const double first_cost = r.initial_cost;
+  const int first_iterations = r.iterations;
+  levenbergMarquardt(model, r.fitted, parameters, options, &r);
+  r.initial_cost = first_cost;
+  r.iterations += first_iterations;
+  r.message += fmt::format(" ({} outlier configuration{} set aside, then refitted)",
+                           r.outliers.size(), r.outliers.size() == 1 ? "" : "s");
+  return r;
+}
+
+nlohmann::json toJson(const ConstraintCalibrationResult& result, const KinematicModel& model) {
+  nlohmann::json values = nlohmann::json::object();
+  for (int k : result.parameters) {
+    values[model.chain[k].parameter_name] = {{"value", result.error[k]},
+                                             {"unit", parameterUnit(model.chain[k].motion)}};
+  }
+  return {{"status", statusName(result.status)},
+          {"usable", result.usable()},
+          {"message", result.message},
+          {"iterations", result.iterations},
+          {"initial_cost", result.initial_cost},
+          {"final_cost", result.final_cost},
+          {"condition", result.condition},
+          {"parameters", values},
+          {"outliers", result.outliers}};
+}
+
+}  // namespace kincal

@@ -1,0 +1,156 @@
+#include "kincal/identify/constraint_identifiability.hpp"
+
+#include <fmt/core.h>
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+#include "kincal/measure/constraint_residuals.hpp"
+
+namespace kincal {
+namespace {
+
+/// A column at most this fraction of the largest is zero but for rounding.
+constexpr double kZeroColumn = 1e-9;
+/// |J d_scale| below this fraction of sum |d_k| |J_k|: the scale direction is a null direction.
+constexpr double kScaleNull = 1e-7;
+
+std::string absorber(const ConstraintSet& set) {
+  bool points = false, planes = false;
+  for (const ConstraintGroup& g : set.groups) {
+    (g.kind == ConstraintKind::kPlane ? planes : points) = true;
+  }
+  if (points && planes) return "the socket centres and the planes";
+  return planes ? "the planes" : "the socket centres";
+}
+
+EliminationStep zeroColumnStep(const KinematicModel& model, int k, int before,
+                               const std::string& absorbed_by) {
+  EliminationStep s;
+  s.parameter = k;
+  s.name = model.chain[k].parameter_name;
+  s.parameters_before = before;
+  s.exactly_redundant = true;
+  s.explanation = fmt::format(
+      "{} acts like {}: it moves every point of a group alike, and fixed points and planes "
+      "cannot tell where the set-up stands",
+      s.name, absorbed_by);
+  return s;
+}
+
+/// Direction of a uniform scale of the robot: every candidate translation by its nominal value.
+bool scaleObservable(const KinematicModel& model, const Eigen::MatrixXd& J,
+                     const std::vector<int>& candidates) {
+  Eigen::VectorXd direction = Eigen::VectorXd::Zero(J.rows());
+  double magnitude = 0.0;
+  for (int k : candidates) {
+    const ElementaryTransform& t = model.chain[k];
+    if (t.isRotation() || t.joint >= 0) continue;
+    direction += t.nominal * J.col(k);
+    magnitude += std::abs(t.nominal) * J.col(k).norm();
+  }
+  return magnitude > 0.0 && direction.norm() > kScaleNull * magnitude;
+}
+
+/// The Jacobian with the three directions of a rotation of the whole set-up projected out. Such
+/// a rotation turns every fixed-point residual r_i into w x r_i and changes no distance and no
+/// plane residual: the cost does not change, and at the solution (r = 0) the directions vanish.
+/// Projecting them out shows every parameter that acts like one (the base rotations, j1.theta)
+/// as the exact zero column it is at the solution.
+Eigen::MatrixXd withoutGlobalRotation(const ConstraintSet& set, const ConstraintResiduals& r) {
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(r.values.size(), 3);
+  int row = 0;
+  for (const ConstraintGroup& g : set.groups) {
+    const int n = static_cast<int>(g.configurations.size());
+    if (g.kind == ConstraintKind::kPlane) {
+      row += n;
+      continue;
+    }
+    for (int i = 0; i < n; ++i, row += 3) {
+      const Eigen::Vector3d ri = r.values.segment<3>(row);
+      for (int a = 0; a < 3; ++a) W.block<3, 1>(row, a) = Eigen::Vector3d::Unit(a).cross(ri);
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(W, Eigen::ComputeThinU);
+  Eigen::MatrixXd J = r.jacobian;
+  const double largest = svd.singularValues()(0);
+  for (int a = 0; a < 3; ++a) {
+    if (largest <= 0.0 || svd.singularValues()(a) <= 1e-12 * largest) break;
+    const Eigen::VectorXd u = svd.matrixU().col(a);
+    J -= u * (u.transpose() * J);
+  }
+  return J;
+}
+
+int independentEquations(const ConstraintSet& set) {
+  int equations = static_cast<int>(set.distances.size());
+  for (const ConstraintGroup& g : set.groups) {
+    const int n = static_cast<int>(g.configurations.size());
+    equations += g.kind == ConstraintKind::kPlane ? n - 3 : 3 * (n - 1);
+  }
+  return equations;
+}
+
+}  // namespace
+
+ConstraintIdentifiability analyzeConstraintIdentifiability(const KinematicModel& model,
+                                                           const ConstraintSet& set,
+                                                           const std::vector<int>& candidates,
+                                                           const IdentifiabilityOptions& options,
+                                                           const Eigen::VectorXd& error) {
+  options.validate();
+  ConstraintIdentifiability out;
+  const Eigen::MatrixXd J = withoutGlobalRotation(set, constraintResiduals(model, set, error, true));
+  double largest = 0.0;
+  for (int k : candidates) largest = std::max(largest, J.col(k).norm());
+  std::vector<int> observable;
+  std::vector<EliminationStep> zero_steps;
+  const std::string absorbed_by = absorber(set);
+  for (int k : candidates) {
+    if (J.col(k).norm() <= kZeroColumn * largest) {
+      out.unobservable.push_back(k);
+      zero_steps.push_back(zeroColumnStep(model, k,
+                                          static_cast<int>(candidates.size() - zero_steps.size()),
+                                          absorbed_by));
+    } else {
+      observable.push_back(k);
+    }
+  }
+  out.length_reference = !set.distances.empty() || scaleObservable(model, J, observable);
+  out.equations = independentEquations(set);
+  out.analysis = analyzeIdentifiability(model, J, observable, options, 3);
+  out.analysis.candidates = candidates;
+  out.analysis.steps.insert(out.analysis.steps.begin(), zero_steps.begin(), zero_steps.end());
+  out.analysis.removed.insert(out.analysis.removed.begin(), out.unobservable.begin(),
+                              out.unobservable.end());
+  if (!out.unobservable.empty()) {
+    out.warnings.push_back(fmt::format(
+        "{} parameter{} of the base pose (or acting like it) removed: {} acts like {}",
+        out.unobservable.size(), out.unobservable.size() == 1 ? "" : "s",
+        model.chain[out.unobservable.front()].parameter_name, absorbed_by));
+  }
+  if (!out.length_reference) {
+    out.warnings.push_back(
+        "no length reference: add a known distance (--socket-distance, a ball bar); without "
+        "one the robot's scale is not observable from fixed points and planes");
+  }
+  out.warnings.push_back(fmt::format(
+      "{} configurations in {} groups give {} independent equations: each fixed point's "
+      "unknown centre takes 3, each plane 3",
+      configurationCount(set), set.groups.size(), out.equations));
+  return out;
+}
+
+nlohmann::json toJson(const ConstraintIdentifiability& result) {
+  nlohmann::json j = toJson(result.analysis);
+  nlohmann::json unobservable = nlohmann::json::array();
+  for (int k : result.unobservable) unobservable.push_back(result.analysis.names[k]);
+  j["unobservable"] = unobservable;
+  j["length_reference"] = result.length_reference;
+  j["independent_equations"] = result.equations;
+  j["warnings"] = result.warnings;
+  return j;
+}
+
+}  // namespace kincal

@@ -1,0 +1,178 @@
+#include "kincal/measure/constraint_measurement.hpp"
+
+#include <fmt/core.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "kincal/input_error.hpp"
+#include "kincal/model/forward_kinematics.hpp"
+
+namespace kincal {
+namespace {
+
+/// Joint values closer than this (rad or mm) are the same configuration.
+constexpr double kSameConfiguration = 1e-12;
+/// A plane group whose points spread less than this (mm) across their best line is collinear.
+constexpr double kCollinearSpread_mm = 1e-3;
+
+std::string where(const ConstraintGroup& group, int row) {
+  if (row >= 0 && row < static_cast<int>(group.sources.size())) return group.sources[row] + ": ";
+  if (!group.sources.empty()) return group.sources.front() + ": ";
+  return "";
+}
+
+[[noreturn]] void fail(const ConstraintGroup& group, int row, const std::string& message) {
+  throw InputError(where(group, row) + "group '" + group.name + "': " + message);
+}
+
+void checkRows(const ConstraintGroup& group, const KinematicModel& model) {
+  const int minimum = group.kind == ConstraintKind::kPlane ? 3 : 2;
+  const int rows = static_cast<int>(group.configurations.size());
+  if (rows < minimum) {
+    fail(group, 0,
+         fmt::format("{} configuration{}; a {} group needs at least {} (its {} is unknown)", rows,
+                     rows == 1 ? "" : "s", constraintKindName(group.kind), minimum,
+                     group.kind == ConstraintKind::kPlane ? "plane" : "centre"));
+  }
+  for (int i = 0; i < rows; ++i) {
+    const Eigen::VectorXd& q = group.configurations[i];
+    if (q.size() != jointCount(model)) {
+      fail(group, i, fmt::format("{} joint values, the model '{}' has {} joints", q.size(),
+                                 model.name, jointCount(model)));
+    }
+    if (!q.allFinite()) fail(group, i, "a joint value is not finite");
+  }
+  if (!(group.sigma_mm > 0.0) || !std::isfinite(group.sigma_mm)) {
+    fail(group, 0, fmt::format("contact sigma {} mm; expected a positive number", group.sigma_mm));
+  }
+  double spread = 0.0;
+  for (int i = 1; i < rows; ++i) {
+    spread = std::max(spread, (group.configurations[i] - group.configurations[0]).cwiseAbs().maxCoeff());
+  }
+  if (spread <= kSameConfiguration) {
+    fail(group, 0,
+         fmt::format("all {} configurations are identical; the group constrains nothing: move "
+                     "the arm between records (null-space and re-orientation moves)",
+                     rows));
+  }
+}
+
+void checkPlaneNotCollinear(const ConstraintGroup& group, const KinematicModel& model) {
+  const int rows = static_cast<int>(group.configurations.size());
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
+  Eigen::MatrixXd points(3, rows);
+  for (int i = 0; i < rows; ++i) {
+    points.col(i) = forwardKinematics(model, group.configurations[i], zero, group.target).translation();
+  }
+  const Eigen::MatrixXd centred = points.colwise() - points.rowwise().mean();
+  const Eigen::Matrix3d covariance = centred * centred.transpose() / rows;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);
+  const double second_mm = std::sqrt(std::max(0.0, eig.eigenvalues()(1)));
+  if (second_mm < kCollinearSpread_mm) {
+    fail(group, 0,
+         fmt::format("the {} contact points are collinear (spread {:.3g} mm across their line); "
+                     "a plane needs points that span two directions",
+                     rows, second_mm));
+  }
+}
+
+void checkDistance(const ConstraintSet& set, const KnownDistance& d) {
+  const std::string at = d.source.empty() ? "" : d.source + ": ";
+  const int groups = static_cast<int>(set.groups.size());
+  for (int g : {d.group_a, d.group_b}) {
+    if (g < 0 || g >= groups) {
+      throw InputError(at + fmt::format("distance between groups {} and {}: group {} does not "
+                                        "exist ({} groups)",
+                                        d.group_a, d.group_b, g, groups));
+    }
+    if (set.groups[g].kind != ConstraintKind::kFixedPoint) {
+      throw InputError(at + "distance to group '" + set.groups[g].name +
+                       "': it is a plane group; a distance joins two fixed points");
+    }
+  }
+  if (d.group_a == d.group_b) {
+    throw InputError(at + "distance from group '" + set.groups[d.group_a].name +
+                     "' to itself; expected two different groups");
+  }
+  if (!(d.distance_mm > 0.0) || !std::isfinite(d.distance_mm)) {
+    throw InputError(at + fmt::format("distance {} mm; expected a positive number", d.distance_mm));
+  }
+  if (!(d.sigma_mm > 0.0) || !std::isfinite(d.sigma_mm)) {
+    throw InputError(at + fmt::format("distance sigma {} mm; expected a positive number", d.sigma_mm));
+  }
+}
+
+}  // namespace
+
+std::string constraintKindName(ConstraintKind kind) {
+  return kind == ConstraintKind::kPlane ? "plane" : "point";
+}
+
+int findGroup(const ConstraintSet& set, const std::string& name) {
+  for (size_t g = 0; g < set.groups.size(); ++g) {
+    if (set.groups[g].name == name) return static_cast<int>(g);
+  }
+  return -1;
+}
+
+int configurationCount(const ConstraintSet& set) {
+  int n = 0;
+  for (const ConstraintGroup& g : set.groups) n += static_cast<int>(g.configurations.size());
+  return n;
+}
+
+std::vector<std::string> toolPositions(const ConstraintSet& set) {
+  std::vector<std::string> out;
+  for (const ConstraintGroup& g : set.groups) {
+    if (std::find(out.begin(), out.end(), g.position) == out.end()) out.push_back(g.position);
+  }
+  return out;
+}
+
+ConstraintSet selectPositions(const ConstraintSet& set, const std::vector<std::string>& positions,
+                              bool keep) {
+  ConstraintSet out;
+  std::vector<int> new_index(set.groups.size(), -1);
+  for (size_t g = 0; g < set.groups.size(); ++g) {
+    const bool listed = std::find(positions.begin(), positions.end(), set.groups[g].position) !=
+                        positions.end();
+    if (listed == keep) {
+      new_index[g] = static_cast<int>(out.groups.size());
+      out.groups.push_back(set.groups[g]);
+    }
+  }
+  for (const KnownDistance& d : set.distances) {
+    if (d.group_a < 0 || d.group_b < 0 || d.group_a >= static_cast<int>(new_index.size()) ||
+        d.group_b >= static_cast<int>(new_index.size())) {
+      continue;
+    }
+    if (new_index[d.group_a] >= 0 && new_index[d.group_b] >= 0) {
+      KnownDistance kept = d;
+      kept.group_a = new_index[d.group_a];
+      kept.group_b = new_index[d.group_b];
+      out.distances.push_back(kept);
+    }
+  }
+  return out;
+}
+
+void validateConstraintSet(const ConstraintSet& set, const KinematicModel& model) {
+  if (set.groups.empty()) throw InputError("no constraint groups: nothing to calibrate from");
+  for (size_t g = 0; g < set.groups.size(); ++g) {
+    const ConstraintGroup& group = set.groups[g];
+    if (group.name.empty()) throw InputError(fmt::format("constraint group {} has no name", g));
+    if (findGroup(set, group.name) != static_cast<int>(g)) {
+      fail(group, 0, "the name is used by two groups");
+    }
+    if (group.target >= static_cast<int>(model.targets.size())) {
+      fail(group, 0, fmt::format("target {} does not exist in the model", group.target));
+    }
+    checkRows(group, model);
+    if (group.kind == ConstraintKind::kPlane) checkPlaneNotCollinear(group, model);
+  }
+  for (const KnownDistance& d : set.distances) checkDistance(set, d);
+}
+
+}  // namespace kincal

@@ -1,0 +1,158 @@
+#include "kincal/measure/constraint_residuals.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "kincal/model/forward_kinematics.hpp"
+#include "kincal/model/jacobian.hpp"
+
+namespace kincal {
+namespace {
+
+/// Points of a group and their Jacobians: rows 3i..3i+2 of `dP` belong to configuration i.
+struct GroupGeometry {
+  Eigen::Matrix3Xd P;
+  Eigen::MatrixXd dP;  ///< 3n x parameterCount; empty without Jacobian
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::MatrixXd dmean;  ///< 3 x parameterCount
+};
+
+GroupGeometry geometry(const KinematicModel& model, const ConstraintGroup& group,
+                       const Eigen::VectorXd& error, bool jacobian) {
+  const int n = static_cast<int>(group.configurations.size());
+  const int params = parameterCount(model);
+  GroupGeometry g;
+  g.P.resize(3, n);
+  if (jacobian) {
+    g.dP.resize(3 * n, params);
+    for (int i = 0; i < n; ++i) {
+      g.P.col(i) = poseJacobian(model, group.configurations[i], error, Rows::kPosition,
+                                g.dP.middleRows(3 * i, 3), group.target)
+                       .translation();
+    }
+    g.dmean = Eigen::MatrixXd::Zero(3, params);
+    for (int i = 0; i < n; ++i) g.dmean += g.dP.middleRows(3 * i, 3);
+    g.dmean /= n;
+  } else {
+    for (int i = 0; i < n; ++i) {
+      g.P.col(i) = forwardKinematics(model, group.configurations[i], error, group.target).translation();
+    }
+  }
+  g.mean = g.P.rowwise().mean();
+  return g;
+}
+
+void fixedPointRows(const GroupGeometry& g, double sigma, int row, ConstraintResiduals* out,
+                    bool jacobian) {
+  const int n = static_cast<int>(g.P.cols());
+  for (int i = 0; i < n; ++i) {
+    out->values.segment<3>(row + 3 * i) = (g.P.col(i) - g.mean) / sigma;
+    if (jacobian) {
+      out->jacobian.middleRows(row + 3 * i, 3) = (g.dP.middleRows(3 * i, 3) - g.dmean) / sigma;
+    }
+  }
+}
+
+// r_i = n . q_i with q_i = p_i - mean and n the least eigenvector of C = sum q q^T / N. The
+// eigenvector's derivative (first-order perturbation of a simple eigenvalue):
+//   dn = -sum_{j != min} v_j v_j^T dC n / (lambda_j - lambda_min).
+void planeRows(const GroupGeometry& g, double sigma, int row, ConstraintResiduals* out,
+               bool jacobian) {
+  const int n = static_cast<int>(g.P.cols());
+  const Eigen::Matrix3Xd Q = g.P.colwise() - g.mean;
+  const Eigen::Matrix3d C = Q * Q.transpose() / n;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+  Eigen::Vector3d normal = eig.eigenvectors().col(0);
+  Eigen::Index largest = 0;
+  normal.cwiseAbs().maxCoeff(&largest);
+  if (normal[largest] < 0) normal = -normal;
+  const Eigen::RowVectorXd s = normal.transpose() * Q;  // signed distances, mm
+  out->values.segment(row, n) = s.transpose() / sigma;
+  if (!jacobian) return;
+  const int params = static_cast<int>(g.dP.cols());
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  for (int j = 1; j < 3; ++j) {
+    const Eigen::Vector3d v = eig.eigenvectors().col(j);
+    A += v * v.transpose() / (eig.eigenvalues()(j) - eig.eigenvalues()(0));
+  }
+  // dQ column i for every parameter: dP_i - dmean (3 x params).
+  Eigen::MatrixXd dC_n = Eigen::MatrixXd::Zero(3, params);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::MatrixXd dq = g.dP.middleRows(3 * i, 3) - g.dmean;
+    dC_n += dq * s[i] + Q.col(i) * (normal.transpose() * dq);
+  }
+  dC_n /= n;
+  const Eigen::MatrixXd dnormal = -A * dC_n;  // 3 x params
+  for (int i = 0; i < n; ++i) {
+    const Eigen::MatrixXd dq = g.dP.middleRows(3 * i, 3) - g.dmean;
+    out->jacobian.row(row + i) =
+        (normal.transpose() * dq + Q.col(i).transpose() * dnormal) / sigma;
+  }
+}
+
+}  // namespace
+
+int constraintRowCount(const ConstraintSet& set) {
+  int rows = 0;
+  for (const ConstraintGroup& g : set.groups) {
+    const int n = static_cast<int>(g.configurations.size());
+    rows += g.kind == ConstraintKind::kPlane ? n : 3 * n;
+  }
+  return rows + static_cast<int>(set.distances.size());
+}
+
+Eigen::Matrix3Xd groupPoints(const KinematicModel& model, const ConstraintGroup& group,
+                             const Eigen::VectorXd& error) {
+  return geometry(model, group, error, false).P;
+}
+
+Eigen::Vector3d planeNormal(const Eigen::Matrix3Xd& points, Eigen::Vector3d* eigenvalues_out) {
+  const Eigen::Matrix3Xd Q = points.colwise() - points.rowwise().mean();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Q * Q.transpose() /
+                                                          std::max<Eigen::Index>(1, Q.cols()));
+  Eigen::Vector3d normal = eig.eigenvectors().col(0);
+  Eigen::Index largest = 0;
+  normal.cwiseAbs().maxCoeff(&largest);
+  if (normal[largest] < 0) normal = -normal;
+  if (eigenvalues_out) *eigenvalues_out = eig.eigenvalues();
+  return normal;
+}
+
+ConstraintResiduals constraintResiduals(const KinematicModel& model, const ConstraintSet& set,
+                                        const Eigen::VectorXd& error, bool jacobian) {
+  const Eigen::VectorXd e =
+      error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : error;
+  ConstraintResiduals out;
+  const int rows = constraintRowCount(set);
+  out.values.resize(rows);
+  if (jacobian) out.jacobian.resize(rows, parameterCount(model));
+  std::vector<GroupGeometry> geometries;
+  geometries.reserve(set.groups.size());
+  int row = 0;
+  for (const ConstraintGroup& group : set.groups) {
+    geometries.push_back(geometry(model, group, e, jacobian));
+    const int n = static_cast<int>(group.configurations.size());
+    if (group.kind == ConstraintKind::kPlane) {
+      planeRows(geometries.back(), group.sigma_mm, row, &out, jacobian);
+      row += n;
+    } else {
+      fixedPointRows(geometries.back(), group.sigma_mm, row, &out, jacobian);
+      row += 3 * n;
+    }
+  }
+  for (const KnownDistance& d : set.distances) {
+    const GroupGeometry& a = geometries[d.group_a];
+    const GroupGeometry& b = geometries[d.group_b];
+    const Eigen::Vector3d delta = a.mean - b.mean;
+    const double length = delta.norm();
+    out.values[row] = (length - d.distance_mm) / d.sigma_mm;
+    if (jacobian) {
+      const Eigen::Vector3d u = length > 0.0 ? Eigen::Vector3d(delta / length) : Eigen::Vector3d::Zero();
+      out.jacobian.row(row) = u.transpose() * (a.dmean - b.dmean) / d.sigma_mm;
+    }
+    ++row;
+  }
+  return out;
+}
+
+}  // namespace kincal
