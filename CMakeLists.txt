@@ -107,6 +107,7 @@ add_library(kincal
   src/io/plan_csv.cpp
   src/io/calibration_report.cpp
   src/io/socket_data.cpp
+  src/io/constraint_files.cpp
   ${KINCAL_BUILTIN_CPP}
 )
 add_library(kincal::kincal ALIAS kincal)

@@ -38,6 +38,9 @@ kincal_add_test(campaign monte_carlo_test)
 kincal_add_test(identify allocation_test ${PROJECT_SOURCE_DIR}/bench/allocation_counter.cpp)
 target_include_directories(allocation_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 kincal_add_test(measure measurement_model_test)
+kincal_add_test(measure constraint_residuals_test)
+kincal_add_test(identify constraint_calibration_test)
+kincal_add_test(io socket_data_test)
 kincal_add_test(identify numerical_robustness_test)
 
 # Files and models

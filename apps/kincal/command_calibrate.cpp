@@ -502,7 +502,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
   addCsvOptions(sub, &o->csv);
   // Constraint rows (ball in socket) instead of measurements: constraint_calibrate.cpp.
   auto constraints = std::make_shared<ConstraintCliOptions>();
-  data->excludes(addConstraintOptions(sub, constraints.get()));
+  addConstraintOptions(sub, constraints.get(), data);
   sub->callback([o, constraints] {
     if (o->data.empty() && !constraintPathRequested(*constraints)) {
       throw CLI::RequiredError("--data (or --sockets)");

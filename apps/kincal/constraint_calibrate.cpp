@@ -11,6 +11,7 @@
 #include "kincal/identify/constraint_calibration.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
 #include "kincal/input_error.hpp"
+#include "kincal/io/constraint_files.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
 #include "kincal/io/model_yaml.hpp"
 #include "kincal/io/socket_data.hpp"
@@ -129,7 +130,14 @@ void drawFigure(const std::string& base, const ConsistencyReport& train_before,
 
 }  // namespace
 
-CLI::Option* addConstraintOptions(CLI::App* command, ConstraintCliOptions* o) {
+void addConstraintOptions(CLI::App* command, ConstraintCliOptions* o, CLI::Option* data) {
+  CLI::Option* groups = command->add_option(
+      "--groups", o->groups,
+      "Constraint rows: a CSV with a group column (fixed points and planes), instead of --data");
+  command->add_option("--distances", o->distances,
+                      "With --groups: known distances, group_a,group_b,distance_mm[,sigma_mm]")
+      ->needs(groups);
+  data->excludes(groups);
   CLI::Option* sockets = command->add_option("--sockets", o->sockets,
                       "Ball-in-socket recordings: a folder of tool positions, each with "
                       "hole_<k>.csv files (joint values per line), instead of --data");
@@ -154,14 +162,24 @@ CLI::Option* addConstraintOptions(CLI::App* command, ConstraintCliOptions* o) {
       ->capture_default_str();
   command->add_option("--figure", o->figure,
                       "With --sockets: draw the consistency before and after (PATH.png, .svg)");
-  return sockets;
+  data->excludes(sockets);
+  sockets->excludes(groups);
 }
 
-bool constraintPathRequested(const ConstraintCliOptions& options) { return !options.sockets.empty(); }
+bool constraintPathRequested(const ConstraintCliOptions& options) {
+  return !options.sockets.empty() || !options.groups.empty();
+}
+
+ConstraintSet readConstraints(const ConstraintCliOptions& o, const KinematicModel& model) {
+  if (!o.sockets.empty()) return readSocketFolder(o.sockets, model, readOptions(o));
+  ConstraintSet set = readGroupCsv(o.groups, model, o.contact_sigma_mm);
+  if (!o.distances.empty()) addDistancesCsv(o.distances, &set);
+  return set;
+}
 
 int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
   const KinematicModel model = loadModelForCli(shared.model, shared.urdf);
-  const ConstraintSet all = readSocketFolder(o.sockets, model, readOptions(o));
+  const ConstraintSet all = readConstraints(o, model);
   validateConstraintSet(all, model);
   checkTrainPositions(all, o.train);
   requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
@@ -169,7 +187,7 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
   const ConstraintSet test = o.train.empty() ? ConstraintSet() : selectPositions(all, o.train, false);
   fmt::print("model {}: {} parameters; sockets {}: {} tool positions, {} groups, {} "
              "configurations, {} known distances\n",
-             model.name, parameterCount(model), o.sockets, toolPositions(all).size(),
+             model.name, parameterCount(model), o.sockets.empty() ? o.groups : o.sockets, toolPositions(all).size(),
              all.groups.size(), configurationCount(all), all.distances.size());
 
   IdentifiabilityOptions analysis_options;
@@ -205,7 +223,7 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
                fitted_after.mean_mm);
   }
   nlohmann::json doc = {{"model", model.name},
-                        {"sockets", o.sockets},
+                        {"sockets", o.sockets.empty() ? o.groups : o.sockets},
                         {"train_positions", toolPositions(train)},
                         {"identifiability", toJson(analysis)},
                         {"calibration", toJson(result, model)},

@@ -12,6 +12,8 @@ namespace kincal::cli {
 /// The options of the constraint path of `kincal calibrate`.
 struct ConstraintCliOptions {
   std::string sockets;            ///< folder of tool positions with hole_<k>.csv files
+  std::string groups;             ///< grouped CSV (constraint_files.hpp), instead of sockets
+  std::string distances;          ///< distances CSV for the groups
   std::string socket_distance;    ///< "50mm", "50" (mm) or "0.05m"; empty: none known
   double distance_sigma_mm = 0.1;
   double contact_sigma_mm = 0.05;
@@ -31,8 +33,8 @@ struct SharedCalibrateInputs {
 };
 
 /// Adds --sockets, --socket-distance, --distance-sigma-mm, --contact-sigma-mm, --train,
-/// --outliers and --figure to `calibrate`; returns the --sockets option.
-CLI::Option* addConstraintOptions(CLI::App* command, ConstraintCliOptions* options);
+/// --outliers, --figure, --groups and --distances to `calibrate`; makes `data` exclude them.
+void addConstraintOptions(CLI::App* command, ConstraintCliOptions* options, CLI::Option* data);
 
 /// True when the command line asks for the constraint path.
 bool constraintPathRequested(const ConstraintCliOptions& options);

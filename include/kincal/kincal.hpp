@@ -62,6 +62,7 @@
 #include "kincal/io/atomic_file.hpp"
 #include "kincal/io/builtin_models.hpp"
 #include "kincal/io/calibration_report.hpp"
+#include "kincal/io/constraint_files.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
 #include "kincal/io/json_report.hpp"
 #include "kincal/io/measurement_csv.hpp"

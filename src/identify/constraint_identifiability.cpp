@@ -39,16 +39,17 @@ EliminationStep zeroColumnStep(const KinematicModel& model, int k, int before,
   return s;
 }
 
-/// Direction of a uniform scale of the robot: every candidate translation by its nominal value.
+/// Direction of a uniform scale of the robot: every candidate translation by its current value.
 bool scaleObservable(const KinematicModel& model, const Eigen::MatrixXd& J,
-                     const std::vector<int>& candidates) {
+                     const std::vector<int>& candidates, const Eigen::VectorXd& error) {
   Eigen::VectorXd direction = Eigen::VectorXd::Zero(J.rows());
   double magnitude = 0.0;
   for (int k : candidates) {
     const ElementaryTransform& t = model.chain[k];
     if (t.isRotation() || t.joint >= 0) continue;
-    direction += t.nominal * J.col(k);
-    magnitude += std::abs(t.nominal) * J.col(k).norm();
+    const double length_mm = t.nominal + (error.size() == 0 ? 0.0 : error[k]);
+    direction += length_mm * J.col(k);
+    magnitude += std::abs(length_mm) * J.col(k).norm();
   }
   return magnitude > 0.0 && direction.norm() > kScaleNull * magnitude;
 }
@@ -58,8 +59,13 @@ bool scaleObservable(const KinematicModel& model, const Eigen::MatrixXd& J,
 /// plane residual: the cost does not change, and at the solution (r = 0) the directions vanish.
 /// Projecting them out shows every parameter that acts like one (the base rotations, j1.theta)
 /// as the exact zero column it is at the solution.
-Eigen::MatrixXd withoutGlobalRotation(const ConstraintSet& set, const ConstraintResiduals& r) {
-  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(r.values.size(), 3);
+///
+/// Without a known distance, a uniform scale of the robot is such a direction too: it turns
+/// every residual r into (1 + s) r, so r itself is projected out as well.
+Eigen::MatrixXd withoutGauge(const ConstraintSet& set, const ConstraintResiduals& r) {
+  const bool scale = set.distances.empty();
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(r.values.size(), scale ? 4 : 3);
+  if (scale) W.col(3) = r.values;
   int row = 0;
   for (const ConstraintGroup& g : set.groups) {
     const int n = static_cast<int>(g.configurations.size());
@@ -75,7 +81,7 @@ Eigen::MatrixXd withoutGlobalRotation(const ConstraintSet& set, const Constraint
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(W, Eigen::ComputeThinU);
   Eigen::MatrixXd J = r.jacobian;
   const double largest = svd.singularValues()(0);
-  for (int a = 0; a < 3; ++a) {
+  for (Eigen::Index a = 0; a < W.cols(); ++a) {
     if (largest <= 0.0 || svd.singularValues()(a) <= 1e-12 * largest) break;
     const Eigen::VectorXd u = svd.matrixU().col(a);
     J -= u * (u.transpose() * J);
@@ -101,7 +107,7 @@ ConstraintIdentifiability analyzeConstraintIdentifiability(const KinematicModel&
                                                            const Eigen::VectorXd& error) {
   options.validate();
   ConstraintIdentifiability out;
-  const Eigen::MatrixXd J = withoutGlobalRotation(set, constraintResiduals(model, set, error, true));
+  const Eigen::MatrixXd J = withoutGauge(set, constraintResiduals(model, set, error, true));
   double largest = 0.0;
   for (int k : candidates) largest = std::max(largest, J.col(k).norm());
   std::vector<int> observable;
@@ -117,7 +123,7 @@ ConstraintIdentifiability analyzeConstraintIdentifiability(const KinematicModel&
       observable.push_back(k);
     }
   }
-  out.length_reference = !set.distances.empty() || scaleObservable(model, J, observable);
+  out.length_reference = !set.distances.empty() || scaleObservable(model, J, observable, error);
   out.equations = independentEquations(set);
   out.analysis = analyzeIdentifiability(model, J, observable, options, 3);
   out.analysis.candidates = candidates;

@@ -116,6 +116,12 @@ void addPosition(const fs::path& folder, const std::string& position, const Kine
     previous = index;
     ++expected;
   }
+  if (options.socket_distance_mm > 0.0 && holes.size() == 1) {
+    throw InputError(holes.begin()->second.string(), 0,
+                     fmt::format("a socket distance of {} mm is given, but tool position '{}' has "
+                                 "only this socket; a distance needs hole_0.csv and hole_1.csv",
+                                 options.socket_distance_mm, position));
+  }
 }
 
 }  // namespace
