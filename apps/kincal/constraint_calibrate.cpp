@@ -236,6 +236,24 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
     printTable("test", test_before, test_after);
     doc["test_positions"] = toolPositions(test);
     doc["test"] = accuracyJson(test_before, test_after);
+    if (o.outlier_factor > 0.0) {
+      // The same rule on the held-out rows, at the calibrated model: what MUKCa-style figures
+      // (outliers removed before the metric) compare with.
+      std::vector<std::string> removed;
+      const ConstraintSet kept = withoutOutliers(model, test, result.error, o.outlier_factor, &removed);
+      const ConsistencyReport kept_after = constraintConsistency(model, kept, result.error);
+      fmt::print("  held out, the same outlier rule ({} of {} configurations set aside):\n",
+                 removed.size(), configurationCount(test));
+      for (const PositionConsistency& p : kept_after.positions) {
+        fmt::print("  test*  {:<16} {:>3} configs  consistency {:6.3f} mm\n", p.position,
+                   p.configurations, p.mean_mm);
+      }
+      fmt::print("  test*  {:<16} {:>3} configs  consistency {:6.3f} mm (mean over positions "
+                 "{:.3f})\n",
+                 "all", configurationCount(kept), kept_after.mean_mm, kept_after.position_mean_mm);
+      doc["test_without_outliers"] = toJson(kept_after);
+      doc["test_outliers"] = removed;
+    }
   }
   const KinematicModel calibrated = withCorrections(model, result.error);
   if (!shared.output.empty()) writeModelYaml(calibrated, shared.output);

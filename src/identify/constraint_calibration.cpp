@@ -57,12 +57,35 @@ Eigen::VectorXd scaledValues(const Eigen::VectorXd& error, const std::vector<int
   return x;
 }
 
+/// The residuals with, when asked for, one prior row per parameter: (error - 0) / prior sigma,
+/// which keeps a parameter the data barely see near its nominal value.
+ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& set,
+                              const Eigen::VectorXd& error, const std::vector<int>& parameters,
+                              const ConstraintCalibrationOptions& options) {
+  ConstraintResiduals r = constraintResiduals(model, set, error, true);
+  if (options.prior_length_mm <= 0.0 && options.prior_angle_rad <= 0.0) return r;
+  const Eigen::Index rows = r.values.size();
+  const Eigen::Index extra = static_cast<Eigen::Index>(parameters.size());
+  r.values.conservativeResize(rows + extra);
+  r.jacobian.conservativeResize(rows + extra, Eigen::NoChange);
+  r.jacobian.bottomRows(extra).setZero();
+  for (Eigen::Index c = 0; c < extra; ++c) {
+    const int k = parameters[c];
+    const double sigma =
+        model.chain[k].isRotation() ? options.prior_angle_rad : options.prior_length_mm;
+    const double weight = sigma > 0.0 ? 1.0 / sigma : 0.0;
+    r.values[rows + c] = weight * error[k];
+    r.jacobian(rows + c, k) = weight;
+  }
+  return r;
+}
+
 /// One Levenberg-Marquardt run; fills status, error, iterations, costs, condition.
 void levenbergMarquardt(const KinematicModel& model, const ConstraintSet& set,
                         const std::vector<int>& parameters,
                         const ConstraintCalibrationOptions& options,
                         ConstraintCalibrationResult* r) {
-  ConstraintResiduals current = constraintResiduals(model, set, r->error, true);
+  ConstraintResiduals current = withPrior(model, set, r->error, parameters, options);
   double cost = current.values.squaredNorm();
   r->initial_cost = cost;
   double mu = options.mu0;
@@ -87,7 +110,7 @@ void levenbergMarquardt(const KinematicModel& model, const ConstraintSet& set,
         -(A + mu * Eigen::MatrixXd::Identity(p, p)).ldlt().solve(g);
     Eigen::VectorXd trial_error = r->error;
     for (Eigen::Index c = 0; c < p; ++c) trial_error[parameters[c]] += scales[c] * dx[c];
-    ConstraintResiduals trial = constraintResiduals(model, set, trial_error, true);
+    ConstraintResiduals trial = withPrior(model, set, trial_error, parameters, options);
     const double trial_cost = trial.values.squaredNorm();
     if (std::isfinite(trial_cost) && trial_cost < cost) {
       const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
@@ -118,7 +141,26 @@ void levenbergMarquardt(const KinematicModel& model, const ConstraintSet& set,
   r->final_cost = cost;
 }
 
-/// The configurations kept after one outlier pass; records the removed ones.
+}  // namespace
+
+void ConstraintCalibrationOptions::validate() const {
+  if (!(mu0 > 0.0)) throw InputError(fmt::format("mu0 {}: expected a positive number", mu0));
+  if (!(lambda > 1.0)) throw InputError(fmt::format("lambda {}: expected a number above 1", lambda));
+  if (max_iterations < 1) {
+    throw InputError(fmt::format("max_iterations {}: expected at least 1", max_iterations));
+  }
+  if (!(outlier_factor == 0.0 || outlier_factor > 1.0)) {
+    throw InputError(
+        fmt::format("outlier factor {}: expected 0 (none) or a number above 1", outlier_factor));
+  }
+  if (!(prior_length_mm >= 0.0) || !(prior_angle_rad >= 0.0)) {
+    throw InputError("prior sigmas must be 0 (none) or positive");
+  }
+  if (!(max_condition > 1.0)) {
+    throw InputError(fmt::format("max_condition {}: expected a number above 1", max_condition));
+  }
+}
+
 ConstraintSet withoutOutliers(const KinematicModel& model, const ConstraintSet& set,
                               const Eigen::VectorXd& error, double factor,
                               std::vector<std::string>* removed) {
@@ -151,23 +193,6 @@ ConstraintSet withoutOutliers(const KinematicModel& model, const ConstraintSet& 
     }
   }
   return out;
-}
-
-}  // namespace
-
-void ConstraintCalibrationOptions::validate() const {
-  if (!(mu0 > 0.0)) throw InputError(fmt::format("mu0 {}: expected a positive number", mu0));
-  if (!(lambda > 1.0)) throw InputError(fmt::format("lambda {}: expected a number above 1", lambda));
-  if (max_iterations < 1) {
-    throw InputError(fmt::format("max_iterations {}: expected at least 1", max_iterations));
-  }
-  if (!(outlier_factor == 0.0 || outlier_factor > 1.0)) {
-    throw InputError(
-        fmt::format("outlier factor {}: expected 0 (none) or a number above 1", outlier_factor));
-  }
-  if (!(max_condition > 1.0)) {
-    throw InputError(fmt::format("max_condition {}: expected a number above 1", max_condition));
-  }
 }
 
 bool ConstraintCalibrationResult::usable() const {

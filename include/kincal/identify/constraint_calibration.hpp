@@ -41,6 +41,10 @@ struct ConstraintCalibrationOptions {
   double max_condition = 1e8;
   /// 0: keep every configuration. > 1: one outlier pass with this factor on the median.
   double outlier_factor = 0.0;
+  /// 0: none. > 0: a prior row error_k / prior for every identified translation (mm) or
+  /// rotation (rad): the nominal model as a soft constraint (a ridge, MUKCa's regulariser).
+  double prior_length_mm = 0.0;
+  double prior_angle_rad = 0.0;
 
   /// Throws InputError on settings that cannot work.
   void validate() const;
@@ -74,6 +78,14 @@ ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
                                                  const std::vector<int>& parameters,
                                                  const ConstraintCalibrationOptions& options,
                                                  const Eigen::VectorXd& initial_error = {});
+
+/// The configurations of `set` kept by the outlier rule at parameter errors `error`: a
+/// configuration whose point lies further than `factor` times the median of all such distances
+/// from its group's centroid (for a plane: from the plane) is set aside, and named in `removed`
+/// ("group: file:line"), as long as the group keeps 3 configurations (4 for a plane).
+ConstraintSet withoutOutliers(const KinematicModel& model, const ConstraintSet& set,
+                              const Eigen::VectorXd& error, double factor,
+                              std::vector<std::string>* removed);
 
 /// Status, message, iterations, costs, identified values with units, outliers.
 nlohmann::json toJson(const ConstraintCalibrationResult& result, const KinematicModel& model);
