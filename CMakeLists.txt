@@ -79,6 +79,7 @@ add_library(kincal
   src/measure/constraint_metrics.cpp
   src/identify/constraint_identifiability.cpp
   src/identify/constraint_calibration.cpp
+  src/identify/constraint_validation.cpp
   src/identify/calibration_pipeline.cpp
   src/identify/ceres_calibration.cpp
   src/campaign/monte_carlo.cpp

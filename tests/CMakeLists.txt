@@ -40,6 +40,7 @@ target_include_directories(allocation_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 kincal_add_test(measure measurement_model_test)
 kincal_add_test(measure constraint_residuals_test)
 kincal_add_test(identify constraint_calibration_test)
+kincal_add_test(identify constraint_validation_test)
 kincal_add_test(io socket_data_test)
 kincal_add_test(identify numerical_robustness_test)
 

@@ -512,7 +512,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
     if (!constraintPathRequested(*constraints)) return runCalibrate(*o);
     return runConstraintCalibration(
         *constraints, {o->model, o->output, o->json, o->export_urdf, o->urdf, o->threshold,
-                       o->solver_options.max_iterations, o->free, o->fixed});
+                       o->solver_options.max_iterations, o->free, o->fixed, o->cross_validate});
   };
 }
 

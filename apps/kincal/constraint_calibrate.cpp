@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "cli_support.hpp"
 #include "kincal/identify/constraint_calibration.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/identify/constraint_validation.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/constraint_files.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
@@ -67,6 +69,26 @@ void checkTrainPositions(const ConstraintSet& set, const std::vector<std::string
       throw InputError(fmt::format("--train: no tool position '{}'; the data have {}", name, list));
     }
   }
+}
+
+/// The cross-validation asked for, or none.
+std::optional<ConstraintCrossValidationOptions> crossValidation(const std::string& text,
+                                                                const ConstraintSet& train) {
+  if (text == "none") return std::nullopt;
+  ConstraintCrossValidationOptions o;
+  if (text == "positions" || (text == "auto" && toolPositions(train).size() > 1)) {
+    o.split = ConstraintSplit::kByToolPosition;
+    return o;
+  }
+  o.split = ConstraintSplit::kByConfiguration;
+  if (text == "auto" || text == "kfold") return o;
+  if (text.rfind("kfold:", 0) == 0) {
+    o.folds = static_cast<int>(positiveNumberOption(text.substr(6), "--cross-validate kfold:K"));
+    return o;
+  }
+  throw InputError("--cross-validate '" + text +
+                   "' not understood with constraint rows; expected auto, none, positions or "
+                   "kfold[:K]");
 }
 
 void printTable(const std::string& label, const ConsistencyReport& before,
@@ -254,6 +276,18 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
       doc["test_without_outliers"] = toJson(kept_after);
       doc["test_outliers"] = removed;
     }
+  }
+  if (const auto cv_options = crossValidation(shared.cross_validate, train)) {
+    ConstraintCrossValidationOptions cvo = *cv_options;
+    cvo.analysis = analysis_options;
+    cvo.solver = solver;
+    const ConstraintCrossValidation cv = crossValidateConstraints(model, train, candidates, cvo);
+    fmt::print("cross-validation by {} ({} folds{}): held-out error {:.3f} -> {:.3f} mm\n",
+               cvo.split == ConstraintSplit::kByToolPosition ? "tool position" : "configuration",
+               cv.folds.size(),
+               cv.unusable_folds > 0 ? fmt::format(", {} unusable", cv.unusable_folds) : "",
+               cv.mean_before_mm, cv.mean_after_mm);
+    doc["cross_validation"] = toJson(cv);
   }
   const KinematicModel calibrated = withCorrections(model, result.error);
   if (!shared.output.empty()) writeModelYaml(calibrated, shared.output);

@@ -30,6 +30,9 @@ struct SharedCalibrateInputs {
   double threshold = 100.0;
   int max_iterations = 200;
   std::vector<std::string> free, fixed;
+  /// auto (by tool position when the training rows have several, else kfold:5), none,
+  /// positions, or kfold[:K] (by configuration)
+  std::string cross_validate = "auto";
 };
 
 /// Adds --sockets, --socket-distance, --distance-sigma-mm, --contact-sigma-mm, --train,

@@ -39,6 +39,7 @@
 #include "kincal/identify/column_scaling.hpp"
 #include "kincal/identify/constraint_calibration.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/identify/constraint_validation.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/identify/frame_registration.hpp"
 #include "kincal/identify/identifiability.hpp"

@@ -1,0 +1,71 @@
+// kincal: cross-validation of a constraint calibration, by whole configuration or by whole tool
+// position.
+//
+// Each fold holds some rows out, repeats the whole procedure on the others (closed-form start,
+// identifiability analysis, Levenberg-Marquardt) and measures the held-out rows:
+//   by tool position: the consistency error of each held-out tool position (its sockets'
+//     centroids are its own: nothing of it was fitted);
+//   by configuration: configuration i of every group is held out in fold i mod K; its error is
+//     the distance from its predicted point to the centroid of the group's fitted
+//     configurations.
+//
+//   ConstraintCrossValidationOptions o;
+//   o.split = ConstraintSplit::kByToolPosition;
+//   ConstraintCrossValidation cv = crossValidateConstraints(model, set, candidates, o);
+//   fmt::print("{:.3f} -> {:.3f} mm\n", cv.mean_before_mm, cv.mean_after_mm);
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "kincal/identify/constraint_calibration.hpp"
+#include "kincal/identify/identifiability.hpp"
+#include "kincal/measure/constraint_measurement.hpp"
+
+namespace kincal {
+
+/// What a fold holds out.
+enum class ConstraintSplit { kByConfiguration, kByToolPosition };
+
+/// Settings of the cross-validation.
+struct ConstraintCrossValidationOptions {
+  ConstraintSplit split = ConstraintSplit::kByToolPosition;
+  int folds = 5;  ///< kByConfiguration only (>= 2)
+  IdentifiabilityOptions analysis;
+  ConstraintCalibrationOptions solver;
+
+  /// Throws InputError on fewer than 2 folds.
+  void validate() const;
+};
+
+/// One fold.
+struct ConstraintFold {
+  std::string held_out;  ///< the tool position, or "configurations i mod K = f"
+  int configurations = 0;
+  bool usable = false;        ///< the fold's calibration could be used
+  double before_mm = 0.0;     ///< held-out mean error, nominal model
+  double after_mm = 0.0;      ///< held-out mean error, the fold's calibration
+  int parameters = 0;         ///< identified in this fold
+};
+
+/// All folds.
+struct ConstraintCrossValidation {
+  std::vector<ConstraintFold> folds;
+  double mean_before_mm = 0.0;  ///< over the held-out configurations of the usable folds
+  double mean_after_mm = 0.0;
+  int unusable_folds = 0;
+};
+
+/// Cross-validates the procedure on `set` (valid), starting each fold from `candidates`.
+/// Throws InputError when a split leaves nothing to train on (one tool position only).
+ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
+                                                   const ConstraintSet& set,
+                                                   const std::vector<int>& candidates,
+                                                   const ConstraintCrossValidationOptions& options);
+
+/// Split, folds and their figures (mm).
+nlohmann::json toJson(const ConstraintCrossValidation& result);
+
+}  // namespace kincal
