@@ -61,6 +61,7 @@ kincal_add_test(io umbrella_header_test)
 kincal_add_test(identify calibration_recovery_test)
 kincal_add_test(cli cli_test)
 kincal_add_test(cli cli_calibrate_test)
+kincal_add_test(cli cli_constraints_test)
 kincal_add_test(cli bad_input_corpus_test)
 kincal_add_test(campaign study_test)
 

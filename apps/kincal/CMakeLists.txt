@@ -8,6 +8,7 @@ add_executable(kincal_cli
   command_analyze.cpp
   command_calibrate.cpp
   constraint_calibrate.cpp
+  constraint_simulate.cpp
   command_evaluate.cpp
   command_study.cpp
   command_compensate.cpp

@@ -6,6 +6,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "constraint_simulate.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/json_report.hpp"
 #include "kincal/io/measurement_csv.hpp"
@@ -129,7 +130,7 @@ CommandRunner addSimulateCommand(CLI::App& app) {
   sub->add_option("--model", o->model, "Built-in model name or model file")->capture_default_str();
   sub->add_option("--poses", o->poses, "Number of random joint configurations")->capture_default_str();
   sub->add_option("--seed", o->seed, "Random seed")->capture_default_str();
-  sub->add_option("-o,--output", o->output, "Measurement CSV to write")->required();
+  CLI::Option* output = sub->add_option("-o,--output", o->output, "Measurement CSV to write");
   sub->add_option("--true-model", o->true_model,
                   "Where to write the true (simulated) robot model [default: OUTPUT.true.yaml]");
   sub->add_option("--noise", o->noise,
@@ -149,7 +150,19 @@ CommandRunner addSimulateCommand(CLI::App& app) {
                   "The instrument's frame: the robot base at x,y,z (mm), rx,ry,rz (deg, "
                   "R = Rz Ry Rx) in it")
       ->delimiter(',');
-  return [o] { return runSimulate(*o); };
+  // Constraint recordings (ball in socket, planes) instead: constraint_simulate.cpp.
+  auto constraints = std::make_shared<ConstraintSimulateCliOptions>();
+  addConstraintSimulateOptions(sub, constraints.get(), output);
+  sub->callback([o, constraints] {
+    if (o->output.empty() && !constraintSimulationRequested(*constraints)) {
+      throw CLI::RequiredError("-o,--output (or --sockets, --groups)");
+    }
+  });
+  return [o, constraints] {
+    if (!constraintSimulationRequested(*constraints)) return runSimulate(*o);
+    return runConstraintSimulation(*constraints, {o->model, o->true_model, o->json, o->seed,
+                                                  o->length_error_mm, o->angle_error_rad});
+  };
 }
 
 }  // namespace kincal::cli

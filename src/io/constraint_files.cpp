@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kincal/input_error.hpp"
+#include "kincal/io/atomic_file.hpp"
 
 namespace kincal {
 namespace {
@@ -164,6 +165,31 @@ void addDistancesCsv(const std::string& path, ConstraintSet* set) {
     d.source = fmt::format("{}:{}", path, line);
     set->distances.push_back(d);
   }
+}
+
+void writeGroupCsv(const ConstraintSet& set, const KinematicModel& model, const std::string& path) {
+  std::string text = "group,kind,position";
+  for (int j = 0; j < jointCount(model); ++j) {
+    text += fmt::format(",j{}_{}", j + 1, model.joints[j].type == JointType::kRevolute ? "rad" : "mm");
+  }
+  text += "\n";
+  for (const ConstraintGroup& g : set.groups) {
+    for (const Eigen::VectorXd& q : g.configurations) {
+      text += fmt::format("{},{},{}", g.name, constraintKindName(g.kind), g.position);
+      for (int j = 0; j < jointCount(model); ++j) text += fmt::format(",{:.17g}", q[j]);
+      text += "\n";
+    }
+  }
+  writeFileAtomically(path, text);
+}
+
+void writeDistancesCsv(const ConstraintSet& set, const std::string& path) {
+  std::string text = "group_a,group_b,distance_mm,sigma_mm\n";
+  for (const KnownDistance& d : set.distances) {
+    text += fmt::format("{},{},{:.17g},{:.17g}\n", set.groups[d.group_a].name,
+                        set.groups[d.group_b].name, d.distance_mm, d.sigma_mm);
+  }
+  writeFileAtomically(path, text);
 }
 
 }  // namespace kincal

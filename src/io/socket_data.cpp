@@ -12,6 +12,7 @@
 #include <regex>
 
 #include "kincal/input_error.hpp"
+#include "kincal/io/atomic_file.hpp"
 
 namespace kincal {
 namespace {
@@ -164,6 +165,33 @@ ConstraintSet readSocketFolder(const std::string& path, const KinematicModel& mo
     addPosition(folder, folder.filename().string(), model, options, &set);
   }
   return set;
+}
+
+void writeSocketFolder(const ConstraintSet& set, const KinematicModel& model,
+                       const std::string& path) {
+  std::map<std::string, int> holes;
+  std::vector<std::pair<fs::path, std::string>> files;
+  for (const ConstraintGroup& g : set.groups) {
+    if (g.kind != ConstraintKind::kFixedPoint) {
+      throw InputError(path, 0, "group '" + g.name + "' is a plane; a socket folder holds fixed "
+                                "points only (write a grouped CSV instead)");
+    }
+    std::string text;
+    for (const Eigen::VectorXd& q : g.configurations) {
+      for (int j = 0; j < jointCount(model); ++j) {
+        text += fmt::format("{}{:.17g}", j == 0 ? "" : ",", q[j]);
+      }
+      text += "\n";
+    }
+    const int hole = holes[g.position]++;
+    files.emplace_back(fs::path(path) / g.position / fmt::format("hole_{}.csv", hole), text);
+  }
+  for (const auto& [file, text] : files) {
+    std::error_code ec;
+    fs::create_directories(file.parent_path(), ec);
+    if (ec) throw InputError(file.parent_path().string(), 0, "cannot create the folder: " + ec.message());
+    writeFileAtomically(file.string(), text);
+  }
 }
 
 }  // namespace kincal

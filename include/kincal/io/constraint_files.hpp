@@ -29,4 +29,10 @@ ConstraintSet readGroupCsv(const std::string& path, const KinematicModel& model,
 /// group that is not in the set, a distance or sigma that is not a positive number.
 void addDistancesCsv(const std::string& path, ConstraintSet* set);
 
+/// Writes `set`'s groups as a grouped CSV (joints in rad: j<k>_rad), atomically.
+void writeGroupCsv(const ConstraintSet& set, const KinematicModel& model, const std::string& path);
+
+/// Writes `set`'s distances as a distances file, atomically.
+void writeDistancesCsv(const ConstraintSet& set, const std::string& path);
+
 }  // namespace kincal

@@ -36,4 +36,11 @@ struct SocketReadOptions {
 ConstraintSet readSocketFolder(const std::string& path, const KinematicModel& model,
                                const SocketReadOptions& options = {});
 
+/// Writes the fixed-point groups of `set` as a socket folder: DIR/<position>/hole_<k>.csv, the
+/// k-th group of each position in hole_k, joint values in rad (mm for prismatic joints) with 17
+/// significant digits. Each file is written atomically. Throws InputError when the set has a
+/// plane group (socket folders hold fixed points only) or a file cannot be written.
+void writeSocketFolder(const ConstraintSet& set, const KinematicModel& model,
+                       const std::string& path);
+
 }  // namespace kincal

@@ -1,0 +1,82 @@
+// kincal simulate / calibrate with ball-in-socket recordings: a simulated robot is recovered on
+// tool positions it was not trained on; the real Panda of data/examples/panda_sockets improves
+// on held-out tool positions; and the words the analysis must use.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace kincal {
+namespace {
+
+using testing::CliRun;
+using testing::makeTempDir;
+using testing::runCli;
+using testing::slurp;
+using testing::sourcePath;
+
+double consistency(const nlohmann::json& report, const char* part, const char* when) {
+  return report[part][when]["consistency_mm"].get<double>();
+}
+
+TEST(CliConstraints, SimulatedSocketsTrainOnOnePositionRecoverTheOthers) {
+  const std::string dir = makeTempDir("kincal-sockets-sim");
+  const CliRun sim = runCli({"simulate", "--model", "irb140", "--sockets", dir + "/sockets",
+                             "--socket-positions", "4", "--socket-configurations", "15",
+                             "--seed", "4"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.out << sim.err;
+  const CliRun run = runCli({"calibrate", "--model", "irb140", "--sockets", dir + "/sockets",
+                             "--socket-distance", "50mm", "--train", "position_1,position_2",
+                             "--threshold", "1e5", "-o", dir + "/cal.yaml", "--json",
+                             dir + "/report.json"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/report.json"));
+  EXPECT_EQ(report["test_positions"].size(), 2u);
+  EXPECT_GT(consistency(report, "test", "before"), 0.1);
+  EXPECT_LT(consistency(report, "test", "after"), 1e-6);
+  EXPECT_LT(report["test"]["after"]["max_distance_error_mm"].get<double>(), 1e-6);
+  EXPECT_TRUE(report.contains("cross_validation"));
+}
+
+TEST(CliConstraints, RealPandaImprovesOnHeldOutToolPositions) {
+  const std::string dir = makeTempDir("kincal-panda-sockets");
+  const CliRun run = runCli(
+      {"calibrate", "--model", sourcePath("data/examples/panda_sockets/panda.urdf"),
+       "--urdf-tip", "ball_link", "--sockets", sourcePath("data/examples/panda_sockets/panda_1"),
+       "--socket-distance", "50mm", "--train", "front", "--outliers", "3", "-o",
+       dir + "/cal.yaml", "--json", dir + "/report.json", "--export-urdf", dir + "/cal.urdf"});
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/report.json"));
+  EXPECT_EQ(report["train_positions"], nlohmann::json::array({"front"}));
+  EXPECT_EQ(report["test_positions"], nlohmann::json::array({"back-high", "right"}));
+  // The README of the data: the nominal model puts each socket in a cloud of several mm.
+  EXPECT_GT(consistency(report, "train", "before"), 3.0);
+  EXPECT_LT(consistency(report, "train", "after"), consistency(report, "train", "before") / 20);
+  EXPECT_LT(consistency(report, "test", "after"), consistency(report, "test", "before") / 5);
+  EXPECT_NE(slurp(dir + "/cal.urdf").find("<link name=\"ball_link\""), std::string::npos);
+  EXPECT_NE(run.out.find("base.x acts like the socket centres"), std::string::npos) << run.out;
+}
+
+TEST(CliConstraints, WithoutADistanceSaysThereIsNoLengthReference) {
+  const std::string dir = makeTempDir("kincal-panda-nolength");
+  const CliRun run = runCli({"calibrate", "--model", "panda", "--sockets",
+                             sourcePath("data/examples/panda_sockets/panda_1/front"),
+                             "--cross-validate", "none", "-o", dir + "/cal.yaml"});
+  EXPECT_NE(run.out.find("no length reference: add a known distance"), std::string::npos)
+      << run.out << run.err;
+}
+
+TEST(CliConstraints, UnknownTrainingPositionIsNamed) {
+  const std::string dir = makeTempDir("kincal-panda-train");
+  const CliRun run = runCli({"calibrate", "--model", "panda", "--sockets",
+                             sourcePath("data/examples/panda_sockets/panda_1"), "--train",
+                             "left", "-o", dir + "/cal.yaml"});
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--train: no tool position 'left'; the data have back-high, front, right"),
+            std::string::npos)
+      << run.err;
+}
+
+}  // namespace
+}  // namespace kincal
