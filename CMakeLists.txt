@@ -85,6 +85,7 @@ add_library(kincal
   src/campaign/monte_carlo.cpp
   src/campaign/simulation.cpp
   src/campaign/constraint_simulation.cpp
+  src/campaign/socket_planning.cpp
   src/deploy/inverse_kinematics.cpp
   src/deploy/compensation.cpp
   src/identify/observability.cpp

@@ -41,6 +41,7 @@ kincal_add_test(measure measurement_model_test)
 kincal_add_test(measure constraint_residuals_test)
 kincal_add_test(identify constraint_calibration_test)
 kincal_add_test(identify constraint_validation_test)
+kincal_add_test(campaign constraint_simulation_test)
 kincal_add_test(io socket_data_test)
 kincal_add_test(identify numerical_robustness_test)
 

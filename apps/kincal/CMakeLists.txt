@@ -9,6 +9,7 @@ add_executable(kincal_cli
   command_calibrate.cpp
   constraint_calibrate.cpp
   constraint_simulate.cpp
+  constraint_plan.cpp
   command_evaluate.cpp
   command_study.cpp
   command_compensate.cpp

@@ -8,6 +8,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "constraint_plan.hpp"
 #include "kincal/io/study_figures.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
@@ -268,7 +269,13 @@ CommandRunner addPlanCommand(CLI::App& app) {
                   "--compare: poses the calibrated models are checked on")
       ->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress bar");
-  return [o] { return runPlan(*o); };
+  // Socket recordings instead of tracker poses: constraint_plan.cpp.
+  auto sockets = std::make_shared<SocketPlanCliOptions>();
+  addSocketPlanOptions(sub, sockets.get());
+  return [o, sockets] {
+    if (sockets->sockets.empty()) return runPlan(*o);
+    return runSocketPlan(*sockets, o->model, o->seed);
+  };
 }
 
 }  // namespace kincal::cli

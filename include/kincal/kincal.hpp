@@ -53,6 +53,7 @@
 #include "kincal/campaign/planning_comparison.hpp"
 #include "kincal/campaign/pose_planning.hpp"
 #include "kincal/campaign/simulation.hpp"
+#include "kincal/campaign/socket_planning.hpp"
 #include "kincal/campaign/study.hpp"
 
 // deploy
