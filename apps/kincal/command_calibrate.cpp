@@ -452,12 +452,12 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
       "Identify parameter errors from measurements; write the calibrated model and a report");
   sub->add_option("--model", o->model, "Built-in model name, model YAML or URDF file")
       ->capture_default_str();
-  CLI::Option* data = sub->add_option("--data", o->data, "Measurement CSV");
+  sub->add_option("--data", o->data, "Measurement CSV");
   sub->add_option("--urdf-base", o->urdf.base_link,
                   "With a URDF model: the link the chain starts at (default: the root)");
   sub->add_option("--urdf-tip", o->urdf.tip_link,
                   "With a URDF model: the link the chain ends at (default: the only leaf)");
-  sub->add_option("-o,--output", o->output, "Calibrated model YAML to write")->required();
+  sub->add_option("-o,--output", o->output, "Calibrated model YAML to write");
   sub->add_option("--json", o->json, "Write the full report as JSON");
   sub->add_option("--report", o->report,
                   "Folder of the Markdown report with figures (default: OUTPUT without .yaml, "
@@ -502,17 +502,19 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
   addCsvOptions(sub, &o->csv);
   // Constraint rows (ball in socket) instead of measurements: constraint_calibrate.cpp.
   auto constraints = std::make_shared<ConstraintCliOptions>();
-  addConstraintOptions(sub, constraints.get(), data);
+  addConstraintOptions(sub, constraints.get());
   sub->callback([o, constraints] {
     if (o->data.empty() && !constraintPathRequested(*constraints)) {
-      throw CLI::RequiredError("--data (or --sockets)");
+      throw CLI::RequiredError("--data");  // or --sockets, --groups (see --help)
     }
+    if (o->output.empty()) throw CLI::RequiredError("--output");
   });
   return [o, constraints] {
     if (!constraintPathRequested(*constraints)) return runCalibrate(*o);
     return runConstraintCalibration(
         *constraints, {o->model, o->output, o->json, o->export_urdf, o->urdf, o->threshold,
-                       o->solver_options.max_iterations, o->free, o->fixed, o->cross_validate});
+                       o->solver_options.max_iterations, o->free, o->fixed, o->cross_validate,
+                       o->data, toCsvOptions(o->csv)});
   };
 }
 

@@ -155,7 +155,7 @@ CommandRunner addSimulateCommand(CLI::App& app) {
   addConstraintSimulateOptions(sub, constraints.get(), output);
   sub->callback([o, constraints] {
     if (o->output.empty() && !constraintSimulationRequested(*constraints)) {
-      throw CLI::RequiredError("-o,--output (or --sockets, --groups)");
+      throw CLI::RequiredError("--output");  // or --sockets, --groups (see --help)
     }
   });
   return [o, constraints] {

@@ -152,17 +152,17 @@ void drawFigure(const std::string& base, const ConsistencyReport& train_before,
 
 }  // namespace
 
-void addConstraintOptions(CLI::App* command, ConstraintCliOptions* o, CLI::Option* data) {
+void addConstraintOptions(CLI::App* command, ConstraintCliOptions* o) {
   CLI::Option* groups = command->add_option(
       "--groups", o->groups,
       "Constraint rows: a CSV with a group column (fixed points and planes), instead of --data");
   command->add_option("--distances", o->distances,
                       "With --groups: known distances, group_a,group_b,distance_mm[,sigma_mm]")
       ->needs(groups);
-  data->excludes(groups);
   CLI::Option* sockets = command->add_option("--sockets", o->sockets,
                       "Ball-in-socket recordings: a folder of tool positions, each with "
-                      "hole_<k>.csv files (joint values per line), instead of --data");
+                      "hole_<k>.csv files (joint values per line); with --data, fitted together "
+                      "with those measurements");
   command->add_option("--socket-distance", o->socket_distance,
                       "Known distance between consecutive sockets of a tool position (50mm)");
   command->add_option("--distance-sigma-mm", o->distance_sigma_mm,
@@ -184,7 +184,6 @@ void addConstraintOptions(CLI::App* command, ConstraintCliOptions* o, CLI::Optio
       ->capture_default_str();
   command->add_option("--figure", o->figure,
                       "With --sockets: draw the consistency before and after (PATH.png, .svg)");
-  data->excludes(sockets);
   sockets->excludes(groups);
 }
 
@@ -201,12 +200,17 @@ ConstraintSet readConstraints(const ConstraintCliOptions& o, const KinematicMode
 
 int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
   const KinematicModel model = loadModelForCli(shared.model, shared.urdf);
-  const ConstraintSet all = readConstraints(o, model);
+  ConstraintSet all = readConstraints(o, model);
+  if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
   validateConstraintSet(all, model);
   checkTrainPositions(all, o.train);
   requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
   const ConstraintSet train = o.train.empty() ? all : selectPositions(all, o.train, true);
   const ConstraintSet test = o.train.empty() ? ConstraintSet() : selectPositions(all, o.train, false);
+  if (!all.tracker.measurements.empty()) {
+    fmt::print("tracker {}: {} measurements fitted together with the constraint rows\n",
+               shared.data, all.tracker.size());
+  }
   fmt::print("model {}: {} parameters; sockets {}: {} tool positions, {} groups, {} "
              "configurations, {} known distances\n",
              model.name, parameterCount(model), o.sockets.empty() ? o.groups : o.sockets, toolPositions(all).size(),

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "kincal/io/measurement_csv.hpp"
 #include "kincal/io/urdf.hpp"
 
 namespace kincal::cli {
@@ -33,11 +34,13 @@ struct SharedCalibrateInputs {
   /// auto (by tool position when the training rows have several, else kfold:5), none,
   /// positions, or kfold[:K] (by configuration)
   std::string cross_validate = "auto";
+  std::string data;  ///< tracker measurements fitted together with the constraint rows (or empty)
+  CsvOptions csv;
 };
 
 /// Adds --sockets, --socket-distance, --distance-sigma-mm, --contact-sigma-mm, --train,
-/// --outliers, --figure, --groups and --distances to `calibrate`; makes `data` exclude them.
-void addConstraintOptions(CLI::App* command, ConstraintCliOptions* options, CLI::Option* data);
+/// --outliers, --figure, --groups and --distances to `calibrate`.
+void addConstraintOptions(CLI::App* command, ConstraintCliOptions* options);
 
 /// True when the command line asks for the constraint path.
 bool constraintPathRequested(const ConstraintCliOptions& options);

@@ -57,11 +57,13 @@ Eigen::VectorXd scaledValues(const Eigen::VectorXd& error, const std::vector<int
   return x;
 }
 
-/// The residuals with, when asked for, one prior row per parameter: (error - 0) / prior sigma,
-/// which keeps a parameter the data barely see near its nominal value.
+/// The residuals with, when asked for, one prior row per parameter: (error - start) / prior
+/// sigma, which keeps a parameter the data barely see near where the fit started (the nominal
+/// model with the closed-form TCP offset).
 ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& set,
                               const Eigen::VectorXd& error, const std::vector<int>& parameters,
-                              const ConstraintCalibrationOptions& options) {
+                              const ConstraintCalibrationOptions& options,
+                              const Eigen::VectorXd& start) {
   ConstraintResiduals r = constraintResiduals(model, set, error, true);
   if (options.prior_length_mm <= 0.0 && options.prior_angle_rad <= 0.0) return r;
   const Eigen::Index rows = r.values.size();
@@ -74,7 +76,7 @@ ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& 
     const double sigma =
         model.chain[k].isRotation() ? options.prior_angle_rad : options.prior_length_mm;
     const double weight = sigma > 0.0 ? 1.0 / sigma : 0.0;
-    r.values[rows + c] = weight * error[k];
+    r.values[rows + c] = weight * (error[k] - start[k]);
     r.jacobian(rows + c, k) = weight;
   }
   return r;
@@ -84,8 +86,8 @@ ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& 
 void levenbergMarquardt(const KinematicModel& model, const ConstraintSet& set,
                         const std::vector<int>& parameters,
                         const ConstraintCalibrationOptions& options,
-                        ConstraintCalibrationResult* r) {
-  ConstraintResiduals current = withPrior(model, set, r->error, parameters, options);
+                        const Eigen::VectorXd& start, ConstraintCalibrationResult* r) {
+  ConstraintResiduals current = withPrior(model, set, r->error, parameters, options, start);
   double cost = current.values.squaredNorm();
   r->initial_cost = cost;
   double mu = options.mu0;
@@ -110,7 +112,7 @@ void levenbergMarquardt(const KinematicModel& model, const ConstraintSet& set,
         -(A + mu * Eigen::MatrixXd::Identity(p, p)).ldlt().solve(g);
     Eigen::VectorXd trial_error = r->error;
     for (Eigen::Index c = 0; c < p; ++c) trial_error[parameters[c]] += scales[c] * dx[c];
-    ConstraintResiduals trial = withPrior(model, set, trial_error, parameters, options);
+    ConstraintResiduals trial = withPrior(model, set, trial_error, parameters, options, start);
     const double trial_cost = trial.values.squaredNorm();
     if (std::isfinite(trial_cost) && trial_cost < cost) {
       const double decrease = (cost - trial_cost) / std::max(cost, 1e-300);
@@ -253,13 +255,14 @@ ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
                             parameters.size());
     return r;
   }
-  levenbergMarquardt(model, set, parameters, options, &r);
+  const Eigen::VectorXd start = r.error;
+  levenbergMarquardt(model, set, parameters, options, start, &r);
   if (!r.usable() || options.outlier_factor == 0.0) return r;
   r.fitted = withoutOutliers(model, set, r.error, options.outlier_factor, &r.outliers);
   if (r.outliers.empty()) return r;
   const double first_cost = r.initial_cost;
   const int first_iterations = r.iterations;
-  levenbergMarquardt(model, r.fitted, parameters, options, &r);
+  levenbergMarquardt(model, r.fitted, parameters, options, start, &r);
   r.initial_cost = first_cost;
   r.iterations += first_iterations;
   r.message += fmt::format(" ({} outlier configuration{} set aside, then refitted)",

@@ -63,7 +63,9 @@ bool scaleObservable(const KinematicModel& model, const Eigen::MatrixXd& J,
 /// Without a known distance, a uniform scale of the robot is such a direction too: it turns
 /// every residual r into (1 + s) r, so r itself is projected out as well.
 Eigen::MatrixXd withoutGauge(const ConstraintSet& set, const ConstraintResiduals& r) {
-  const bool scale = set.distances.empty();
+  // Tracker rows see the whole set-up: no motion of it is free then.
+  if (!set.tracker.measurements.empty()) return r.jacobian;
+  const bool scale = set.distances.empty();  // (and no tracker rows: see above)
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(r.values.size(), scale ? 4 : 3);
   if (scale) W.col(3) = r.values;
   int row = 0;
@@ -90,7 +92,7 @@ Eigen::MatrixXd withoutGauge(const ConstraintSet& set, const ConstraintResiduals
 }
 
 int independentEquations(const ConstraintSet& set) {
-  int equations = static_cast<int>(set.distances.size());
+  int equations = static_cast<int>(set.distances.size()) + residualRows(set.tracker);
   for (const ConstraintGroup& g : set.groups) {
     const int n = static_cast<int>(g.configurations.size());
     equations += g.kind == ConstraintKind::kPlane ? n - 3 : 3 * (n - 1);
@@ -123,7 +125,8 @@ ConstraintIdentifiability analyzeConstraintIdentifiability(const KinematicModel&
       observable.push_back(k);
     }
   }
-  out.length_reference = !set.distances.empty() || scaleObservable(model, J, observable, error);
+  out.length_reference = !set.distances.empty() || !set.tracker.measurements.empty() ||
+                         scaleObservable(model, J, observable, error);
   out.equations = independentEquations(set);
   out.analysis = analyzeIdentifiability(model, J, observable, options, 3);
   out.analysis.candidates = candidates;

@@ -155,11 +155,21 @@ ConstraintSet selectPositions(const ConstraintSet& set, const std::vector<std::s
       out.distances.push_back(kept);
     }
   }
+  if (keep) out.tracker = set.tracker;
   return out;
 }
 
 void validateConstraintSet(const ConstraintSet& set, const KinematicModel& model) {
-  if (set.groups.empty()) throw InputError("no constraint groups: nothing to calibrate from");
+  if (set.groups.empty() && set.tracker.measurements.empty()) {
+    throw InputError("no constraint groups: nothing to calibrate from");
+  }
+  for (const Measurement& m : set.tracker.measurements) {
+    if (m.q.size() != jointCount(model)) {
+      throw InputError(set.tracker.source, m.source_line,
+                       fmt::format("{} joint values, the model '{}' has {} joints", m.q.size(),
+                                   model.name, jointCount(model)));
+    }
+  }
   for (size_t g = 0; g < set.groups.size(); ++g) {
     const ConstraintGroup& group = set.groups[g];
     if (group.name.empty()) throw InputError(fmt::format("constraint group {} has no name", g));

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "kincal/model/forward_kinematics.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/model/jacobian.hpp"
 
 namespace kincal {
@@ -98,7 +99,7 @@ int constraintRowCount(const ConstraintSet& set) {
     const int n = static_cast<int>(g.configurations.size());
     rows += g.kind == ConstraintKind::kPlane ? n : 3 * n;
   }
-  return rows + static_cast<int>(set.distances.size());
+  return rows + static_cast<int>(set.distances.size()) + residualRows(set.tracker);
 }
 
 Eigen::Matrix3Xd groupPoints(const KinematicModel& model, const ConstraintGroup& group,
@@ -151,6 +152,13 @@ ConstraintResiduals constraintResiduals(const KinematicModel& model, const Const
       out.jacobian.row(row) = u.transpose() * (a.dmean - b.dmean) / d.sigma_mm;
     }
     ++row;
+  }
+  if (!set.tracker.measurements.empty()) {
+    // The tracker's own convention is measured minus modelled; these rows are modelled minus
+    // measured, like the constraint rows, so that the Jacobian is their derivative.
+    const Eigen::Index n = residualRows(set.tracker);
+    out.values.segment(row, n) = -weightedResiduals(model, set.tracker, e);
+    if (jacobian) out.jacobian.middleRows(row, n) = weightedJacobian(model, set.tracker, e);
   }
   return out;
 }

@@ -88,6 +88,71 @@ TEST(ConstraintCalibration, RecoversASixAxisArmFromSocketsAndPlanes) {
   EXPECT_LT(r.position_error_mm, 1e-6);
 }
 
+/// Sockets without a known distance and eight tracker points of a robot with errors `truth`.
+ConstraintSet socketsAndTracker(const KinematicModel& model, const Eigen::VectorXd& truth) {
+  Random rng(9);
+  SocketSimulationOptions o;
+  o.positions = 3;
+  o.socket_distance_mm = 0.0;
+  o.configurations_per_socket = 12;
+  ConstraintSet set = simulateConstraintData(model, truth, o, rng);
+  set.tracker = simulateMeasurements(model, truth, randomConfigurations(model, 8, rng),
+                                     NoiseModel::none(), rng);
+  return set;
+}
+
+TEST(ConstraintCalibration, TrackerRowsAndSocketsInOneFitRecoverTheWholeRobot) {
+  // Sockets without a known distance, and eight tracker points in the world frame: together
+  // they see the base pose and the scale. The true robot has errors on the parameters the
+  // analysis keeps (its identifiable errors); it is recovered without any alignment.
+  const KinematicModel model = builtinModel("panda");
+  Random rng(9);
+  IdentifiabilityOptions io;
+  io.scaling = ColumnScaling::kUnitNorm;
+  io.condition_threshold = 1e5;
+  const Eigen::VectorXd all_errors = drawParameterErrors(model, {1.0, 0.001}, rng);
+  const ConstraintIdentifiability first = analyzeConstraintIdentifiability(
+      model, socketsAndTracker(model, all_errors), defaultFreeParameters(model), io);
+  Eigen::VectorXd truth = Eigen::VectorXd::Zero(parameterCount(model));
+  for (int k : first.analysis.identifiable) truth[k] = all_errors[k];
+  const ConstraintSet set = socketsAndTracker(model, truth);
+  validateConstraintSet(set, model);
+  const ConstraintIdentifiability a =
+      analyzeConstraintIdentifiability(model, set, defaultFreeParameters(model), io);
+  EXPECT_TRUE(a.length_reference);
+  EXPECT_FALSE(removedAsUnobservable(a, "base.x"));
+  const ConstraintCalibrationResult r =
+      calibrateConstraints(model, set, a.analysis.identifiable, {});
+  ASSERT_TRUE(r.usable()) << r.message;
+  double worst_mm = 0.0;
+  for (const Eigen::VectorXd& q : randomConfigurations(model, 100, rng)) {
+    worst_mm = std::max(worst_mm, (forwardKinematics(model, q, truth).translation() -
+                                   forwardKinematics(model, q, r.error).translation()).norm());
+  }
+  EXPECT_LT(worst_mm, 1e-6);
+}
+
+TEST(ConstraintCalibration, APriorHoldsTheParametersNearTheStart) {
+  const KinematicModel model = builtinModel("irb140");
+  Random rng(6);
+  const Eigen::VectorXd truth = drawParameterErrors(model, {1.0, 0.001}, rng);
+  SocketSimulationOptions o;
+  o.positions = 3;
+  o.configurations_per_socket = 10;
+  const ConstraintSet set = simulateConstraintData(model, truth, o, rng);
+  const Eigen::VectorXd start = constraintClosedFormStart(model, set);
+  const std::vector<int> parameters =
+      analyzeConstraintIdentifiability(model, set, defaultFreeParameters(model), {}, start)
+          .analysis.identifiable;
+  ConstraintCalibrationOptions free_fit, held;
+  held.prior_length_mm = 1e-4;
+  held.prior_angle_rad = 1e-7;
+  const double moved = (calibrateConstraints(model, set, parameters, free_fit, start).error - start).norm();
+  const double held_moved = (calibrateConstraints(model, set, parameters, held, start).error - start).norm();
+  EXPECT_GT(moved, 0.1);
+  EXPECT_LT(held_moved, 0.01 * moved);
+}
+
 TEST(ConstraintCalibration, NoiseFreeButUncalibratedIsFarOff) {
   // The same comparison at the nominal model: the recovery above is not vacuous.
   const KinematicModel model = builtinModel("irb140");

@@ -8,6 +8,7 @@
 #include "kincal/io/builtin_models.hpp"
 #include "kincal/measure/constraint_metrics.hpp"
 #include "kincal/measure/constraint_residuals.hpp"
+#include "kincal/model/forward_kinematics.hpp"
 
 namespace kincal {
 namespace {
@@ -30,7 +31,10 @@ TEST(ConstraintResiduals, JacobianMatchesCentralDifferences) {
   const KinematicModel model = builtinModel("panda");
   Random rng(3);
   const Eigen::VectorXd true_error = drawParameterErrors(model, {1.0, 0.001}, rng);
-  const ConstraintSet set = noisySet(model, true_error);
+  ConstraintSet set = noisySet(model, true_error);
+  // Tracker rows in the same fit: the last rows.
+  set.tracker = simulateMeasurements(model, true_error, randomConfigurations(model, 3, rng),
+                                     NoiseModel::gaussian(0.1), rng);
   validateConstraintSet(set, model);
   const Eigen::VectorXd at = drawParameterErrors(model, {0.5, 0.0005}, rng);
   const ConstraintResiduals r = constraintResiduals(model, set, at, true);
@@ -48,15 +52,25 @@ TEST(ConstraintResiduals, JacobianMatchesCentralDifferences) {
   const double scale = numeric.cwiseAbs().maxCoeff();
   EXPECT_GT(scale, 1.0);
   EXPECT_LT((r.jacobian - numeric).cwiseAbs().maxCoeff(), 1e-6 * scale);
-  // Each kind of row on its own: the plane rows are the last groups, the distances last.
+  // Each kind of row on its own: the plane rows are the last groups, then the distances, then
+  // the tracker's 9 rows.
   const int distance_rows = static_cast<int>(set.distances.size());
+  const int tracker_rows = 9;
+  const Eigen::Index tracker_first = r.values.size() - tracker_rows;
+  EXPECT_LT((r.jacobian.bottomRows(tracker_rows) - numeric.bottomRows(tracker_rows)).cwiseAbs().maxCoeff(),
+            1e-6 * numeric.bottomRows(tracker_rows).cwiseAbs().maxCoeff());
+  EXPECT_NEAR(r.values[tracker_first],
+              (forwardKinematics(model, set.tracker.measurements[0].q, at).translation().x() -
+               set.tracker.measurements[0].p_world_tcp_mm.x()) / set.tracker.measurements[0].sigma_position_mm.x(),
+              1e-9);
   ASSERT_GT(distance_rows, 0);
-  EXPECT_LT((r.jacobian.bottomRows(distance_rows) - numeric.bottomRows(distance_rows))
-                .cwiseAbs().maxCoeff(),
-            1e-6 * std::max(1.0, numeric.bottomRows(distance_rows).cwiseAbs().maxCoeff()));
+  const Eigen::Index distance_first = tracker_first - distance_rows;
+  EXPECT_LT((r.jacobian.middleRows(distance_first, distance_rows) -
+             numeric.middleRows(distance_first, distance_rows)).cwiseAbs().maxCoeff(),
+            1e-6 * std::max(1.0, numeric.middleRows(distance_first, distance_rows).cwiseAbs().maxCoeff()));
   const int plane_rows = 12;
-  const Eigen::MatrixXd plane_exact = r.jacobian.middleRows(r.values.size() - distance_rows - plane_rows, plane_rows);
-  const Eigen::MatrixXd plane_numeric = numeric.middleRows(r.values.size() - distance_rows - plane_rows, plane_rows);
+  const Eigen::MatrixXd plane_exact = r.jacobian.middleRows(distance_first - plane_rows, plane_rows);
+  const Eigen::MatrixXd plane_numeric = numeric.middleRows(distance_first - plane_rows, plane_rows);
   EXPECT_GT(plane_numeric.cwiseAbs().maxCoeff(), 0.1);
   EXPECT_LT((plane_exact - plane_numeric).cwiseAbs().maxCoeff(),
             1e-6 * plane_numeric.cwiseAbs().maxCoeff());

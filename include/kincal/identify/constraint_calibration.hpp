@@ -41,8 +41,9 @@ struct ConstraintCalibrationOptions {
   double max_condition = 1e8;
   /// 0: keep every configuration. > 1: one outlier pass with this factor on the median.
   double outlier_factor = 0.0;
-  /// 0: none. > 0: a prior row error_k / prior for every identified translation (mm) or
-  /// rotation (rad): the nominal model as a soft constraint (a ridge, MUKCa's regulariser).
+  /// 0: none. > 0: a prior row (error_k - initial_k) / prior for every identified translation
+  /// (mm) or rotation (rad): the starting model as a soft constraint (a ridge, like MUKCa's
+  /// regulariser).
   double prior_length_mm = 0.0;
   double prior_angle_rad = 0.0;
 

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "kincal/measure/measurement.hpp"
 #include "kincal/model/kinematic_model.hpp"
 
 namespace kincal {
@@ -64,6 +65,9 @@ struct KnownDistance {
 struct ConstraintSet {
   std::vector<ConstraintGroup> groups;
   std::vector<KnownDistance> distances;
+  /// Instrument rows (a tracker's positions, in the model's world frame) fitted together with
+  /// the constraints; they also make the base pose and the scale observable. May be empty.
+  MeasurementSet tracker;
 };
 
 /// Index of the group called `name`, or -1.
@@ -76,7 +80,8 @@ int configurationCount(const ConstraintSet& set);
 std::vector<std::string> toolPositions(const ConstraintSet& set);
 
 /// The groups whose position is (keep = true) or is not (keep = false) in `positions`, with the
-/// distances between kept groups. Used to train on one tool position and test on the others.
+/// distances between kept groups; the tracker rows go with the kept set (keep = true) only. Used
+/// to train on one tool position and test on the others.
 ConstraintSet selectPositions(const ConstraintSet& set, const std::vector<std::string>& positions,
                               bool keep);
 

@@ -25,7 +25,8 @@
 namespace kincal {
 
 /// Residual rows of a set: 3 per fixed-point configuration, 1 per plane configuration, 1 per
-/// distance. The rows follow the groups in order, then the distances.
+/// distance, then the tracker rows (3 or 6 each, modelled minus measured, in sigmas). The rows
+/// follow the groups in order, then the distances, then the tracker.
 int constraintRowCount(const ConstraintSet& set);
 
 /// Weighted residuals and their Jacobian.
