@@ -82,6 +82,25 @@ ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& 
   return r;
 }
 
+/// Standard errors at the solution (see ConstraintCalibrationResult::standard_errors).
+void addStandardErrors(const KinematicModel& model, const ConstraintSet& set,
+                       const std::vector<int>& parameters, ConstraintCalibrationResult* r) {
+  r->standard_errors = Eigen::VectorXd::Constant(parameterCount(model), std::nan(""));
+  const Eigen::Index p = static_cast<Eigen::Index>(parameters.size());
+  r->degrees_of_freedom = constraintRowCount(set) - 3 * static_cast<int>(set.groups.size()) -
+                          static_cast<int>(p);
+  if (r->degrees_of_freedom <= 0) return;
+  const ConstraintResiduals at = constraintResiduals(model, set, r->error, true);
+  const double s2 = at.values.squaredNorm() / r->degrees_of_freedom;
+  Eigen::VectorXd scales;
+  const Eigen::MatrixXd Js = scaledColumns(selectedColumns(at.jacobian, parameters), &scales);
+  const Eigen::MatrixXd covariance_scaled =
+      (Js.transpose() * Js).ldlt().solve(Eigen::MatrixXd::Identity(p, p));
+  for (Eigen::Index c = 0; c < p; ++c) {
+    r->standard_errors[parameters[c]] = std::sqrt(s2 * covariance_scaled(c, c)) * scales[c];
+  }
+}
+
 /// One Levenberg-Marquardt run; fills status, error, iterations, costs, condition.
 void levenbergMarquardt(const KinematicModel& model, const ConstraintSet& set,
                         const std::vector<int>& parameters,
@@ -257,9 +276,16 @@ ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
   }
   const Eigen::VectorXd start = r.error;
   levenbergMarquardt(model, set, parameters, options, start, &r);
-  if (!r.usable() || options.outlier_factor == 0.0) return r;
+  if (!r.usable()) return r;
+  if (options.outlier_factor == 0.0) {
+    addStandardErrors(model, set, parameters, &r);
+    return r;
+  }
   r.fitted = withoutOutliers(model, set, r.error, options.outlier_factor, &r.outliers);
-  if (r.outliers.empty()) return r;
+  if (r.outliers.empty()) {
+    addStandardErrors(model, set, parameters, &r);
+    return r;
+  }
   const double first_cost = r.initial_cost;
   const int first_iterations = r.iterations;
   levenbergMarquardt(model, r.fitted, parameters, options, start, &r);
@@ -267,14 +293,18 @@ ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
   r.iterations += first_iterations;
   r.message += fmt::format(" ({} outlier configuration{} set aside, then refitted)",
                            r.outliers.size(), r.outliers.size() == 1 ? "" : "s");
+  if (r.usable()) addStandardErrors(model, r.fitted, parameters, &r);
   return r;
 }
 
 nlohmann::json toJson(const ConstraintCalibrationResult& result, const KinematicModel& model) {
   nlohmann::json values = nlohmann::json::object();
   for (int k : result.parameters) {
-    values[model.chain[k].parameter_name] = {{"value", result.error[k]},
-                                             {"unit", parameterUnit(model.chain[k].motion)}};
+    nlohmann::json v = {{"value", result.error[k]}, {"unit", parameterUnit(model.chain[k].motion)}};
+    if (result.standard_errors.size() > k && std::isfinite(result.standard_errors[k])) {
+      v["standard_error"] = result.standard_errors[k];
+    }
+    values[model.chain[k].parameter_name] = v;
   }
   return {{"status", statusName(result.status)},
           {"usable", result.usable()},
@@ -283,6 +313,7 @@ nlohmann::json toJson(const ConstraintCalibrationResult& result, const Kinematic
           {"initial_cost", result.initial_cost},
           {"final_cost", result.final_cost},
           {"condition", result.condition},
+          {"degrees_of_freedom", result.degrees_of_freedom},
           {"parameters", values},
           {"outliers", result.outliers}};
 }

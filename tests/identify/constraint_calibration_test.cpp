@@ -153,6 +153,48 @@ TEST(ConstraintCalibration, APriorHoldsTheParametersNearTheStart) {
   EXPECT_LT(held_moved, 0.01 * moved);
 }
 
+TEST(ConstraintCalibration, StandardErrorsPredictTheSpreadOverNoiseDraws) {
+  const KinematicModel model = builtinModel("irb140");
+  Random rng(14);
+  SocketSimulationOptions o;
+  o.positions = 3;
+  o.configurations_per_socket = 10;
+  const ConstraintSet clean =
+      simulateConstraintData(model, drawParameterErrors(model, {1.0, 0.001}, rng), o, rng);
+  const std::vector<int> parameters =
+      analyzeConstraintIdentifiability(model, clean, defaultFreeParameters(model), {},
+                                       constraintClosedFormStart(model, clean))
+          .analysis.identifiable;
+  const int draws = 40;
+  Eigen::MatrixXd estimates(draws, parameters.size());
+  Eigen::VectorXd mean_se = Eigen::VectorXd::Zero(parameters.size());
+  for (int d = 0; d < draws; ++d) {
+    ConstraintSet noisy = clean;
+    for (ConstraintGroup& g : noisy.groups) {
+      for (Eigen::VectorXd& q : g.configurations) {
+        for (Eigen::Index j = 0; j < q.size(); ++j) q[j] += 2e-5 * rng.gaussian();
+      }
+    }
+    const ConstraintCalibrationResult r = calibrateConstraints(
+        model, noisy, parameters, {}, constraintClosedFormStart(model, noisy));
+    ASSERT_TRUE(r.usable()) << r.message;
+    for (size_t c = 0; c < parameters.size(); ++c) {
+      estimates(d, c) = r.error[parameters[c]];
+      mean_se[c] += r.standard_errors[parameters[c]] / draws;
+    }
+  }
+  std::vector<double> ratios;
+  for (size_t c = 0; c < parameters.size(); ++c) {
+    const Eigen::VectorXd column = estimates.col(c);
+    const double spread = std::sqrt((column.array() - column.mean()).square().sum() / (draws - 1));
+    ratios.push_back(spread / mean_se[c]);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  const double median = ratios[ratios.size() / 2];
+  EXPECT_GT(median, 0.7);
+  EXPECT_LT(median, 1.4);
+}
+
 TEST(ConstraintCalibration, NoiseFreeButUncalibratedIsFarOff) {
   // The same comparison at the nominal model: the recovery above is not vacuous.
   const KinematicModel model = builtinModel("irb140");

@@ -62,6 +62,12 @@ struct ConstraintCalibrationResult {
   double final_cost = 0.0;       ///< |r|^2 at the end (sigma^2)
   double condition = 0.0;        ///< of the column-scaled Jacobian at the start
   ConstraintSet fitted;          ///< the rows fitted (the outliers removed)
+  /// Standard error of each identified parameter (mm, rad; NaN for the others): the diagonal of
+  /// s^2 (J^T J)^-1 at the solution, s^2 = final cost / degrees of freedom (rows less the
+  /// eliminated unknowns, 3 per group, less the parameters), so that it holds whatever the
+  /// contact sigma given.
+  Eigen::VectorXd standard_errors;
+  int degrees_of_freedom = 0;
   std::vector<std::string> outliers;  ///< "group: source" of each configuration set aside
 
   /// True when `error` may be used (converged, or iteration limit with finite values).
