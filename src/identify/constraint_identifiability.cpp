@@ -65,9 +65,21 @@ bool scaleObservable(const KinematicModel& model, const Eigen::MatrixXd& J,
 Eigen::MatrixXd withoutGauge(const ConstraintSet& set, const ConstraintResiduals& r) {
   // Tracker rows see the whole set-up: no motion of it is free then.
   if (!set.tracker.measurements.empty()) return r.jacobian;
-  const bool scale = set.distances.empty();  // (and no tracker rows: see above)
+  bool plane_distance = false;
+  for (const PlaneRelation& p : set.plane_relations) {
+    plane_distance = plane_distance || p.kind == PlaneRelation::Kind::kDistance;
+  }
+  const bool scale = set.distances.empty() && !plane_distance;  // (no tracker rows: above)
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(r.values.size(), scale ? 4 : 3);
-  if (scale) W.col(3) = r.values;
+  if (scale) {
+    // Only the group rows scale with the robot; an angle between planes does not change.
+    int group_rows = 0;
+    for (const ConstraintGroup& g : set.groups) {
+      const int n = static_cast<int>(g.configurations.size());
+      group_rows += g.kind == ConstraintKind::kPlane ? n : 3 * n;
+    }
+    W.col(3).head(group_rows) = r.values.head(group_rows);
+  }
   int row = 0;
   for (const ConstraintGroup& g : set.groups) {
     const int n = static_cast<int>(g.configurations.size());
@@ -92,7 +104,8 @@ Eigen::MatrixXd withoutGauge(const ConstraintSet& set, const ConstraintResiduals
 }
 
 int independentEquations(const ConstraintSet& set) {
-  int equations = static_cast<int>(set.distances.size()) + residualRows(set.tracker);
+  int equations = static_cast<int>(set.distances.size()) +
+                  static_cast<int>(set.plane_relations.size()) + residualRows(set.tracker);
   for (const ConstraintGroup& g : set.groups) {
     const int n = static_cast<int>(g.configurations.size());
     equations += g.kind == ConstraintKind::kPlane ? n - 3 : 3 * (n - 1);
@@ -125,7 +138,12 @@ ConstraintIdentifiability analyzeConstraintIdentifiability(const KinematicModel&
       observable.push_back(k);
     }
   }
+  bool plane_distance = false;
+  for (const PlaneRelation& r : set.plane_relations) {
+    plane_distance = plane_distance || r.kind == PlaneRelation::Kind::kDistance;
+  }
   out.length_reference = !set.distances.empty() || !set.tracker.measurements.empty() ||
+                         plane_distance ||
                          scaleObservable(model, J, observable, error);
   out.equations = independentEquations(set);
   out.analysis = analyzeIdentifiability(model, J, observable, options, 3);

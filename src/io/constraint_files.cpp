@@ -14,7 +14,7 @@
 namespace kincal {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
 
 std::vector<std::string> splitCells(const std::string& text) {
   std::vector<std::string> cells;
@@ -75,7 +75,7 @@ GroupColumns groupColumns(const std::vector<std::string>& header, const Kinemati
       for (int j = 0; j < jointCount(model) && !known; ++j) {
         const std::string stem = fmt::format("j{}_", j + 1);
         if (h == stem + "rad" || h == stem + "mm") known = true;
-        if (h == stem + "deg") c.joint_scale[j] = kPi / 180.0, known = true;
+        if (h == stem + "deg") c.joint_scale[j] = kRadPerDeg, known = true;
         if (known) c.joint[j] = i;
       }
       if (!known) throw InputError(path, line, fmt::format("unknown column '{}'", h));
@@ -137,11 +137,15 @@ ConstraintSet readGroupCsv(const std::string& path, const KinematicModel& model,
 void addDistancesCsv(const std::string& path, ConstraintSet* set) {
   const auto rows = lines(path);
   const std::vector<std::string> header = splitCells(rows[0].second);
-  const bool with_sigma = header.size() == 4 && header[3] == "sigma_mm";
+  const bool angles = header.size() >= 3 && header[2] == "angle_deg";
+  const std::string sigma_column = angles ? "sigma_deg" : "sigma_mm";
+  const bool with_sigma = header.size() == 4 && header[3] == sigma_column;
   if (header.size() < 3 || header[0] != "group_a" || header[1] != "group_b" ||
-      header[2] != "distance_mm" || (header.size() == 4 && !with_sigma) || header.size() > 4) {
+      (header[2] != "distance_mm" && !angles) || (header.size() == 4 && !with_sigma) ||
+      header.size() > 4) {
     throw InputError(path, rows[0].first,
-                     "header not understood; expected group_a,group_b,distance_mm[,sigma_mm]");
+                     "header not understood; expected group_a,group_b,distance_mm[,sigma_mm] or "
+                     "group_a,group_b,angle_deg[,sigma_deg]");
   }
   for (size_t r = 1; r < rows.size(); ++r) {
     const int line = rows[r].first;
@@ -160,10 +164,27 @@ void addDistancesCsv(const std::string& path, ConstraintSet* set) {
       }
       (k == 0 ? d.group_a : d.group_b) = g;
     }
-    d.distance_mm = number(cells[2], "distance_mm", path, line);
-    if (with_sigma) d.sigma_mm = number(cells[3], "sigma_mm", path, line);
+    d.distance_mm = number(cells[2], header[2], path, line);
+    if (with_sigma) d.sigma_mm = number(cells[3], sigma_column, path, line);
     d.source = fmt::format("{}:{}", path, line);
-    set->distances.push_back(d);
+    const bool planes = set->groups[d.group_a].kind == ConstraintKind::kPlane &&
+                        set->groups[d.group_b].kind == ConstraintKind::kPlane;
+    if (angles && !planes) {
+      throw InputError(path, line, "an angle joins two plane groups; these are not both planes");
+    }
+    if (!planes) {
+      set->distances.push_back(d);
+      continue;
+    }
+    PlaneRelation relation;
+    relation.kind = angles ? PlaneRelation::Kind::kAngle : PlaneRelation::Kind::kDistance;
+    relation.plane_a = d.group_a;
+    relation.plane_b = d.group_b;
+    relation.value = angles ? d.distance_mm * kRadPerDeg : d.distance_mm;
+    relation.sigma = with_sigma ? (angles ? d.sigma_mm * kRadPerDeg : d.sigma_mm)
+                                : (angles ? 0.01 * kRadPerDeg : 0.1);
+    relation.source = d.source;
+    set->plane_relations.push_back(relation);
   }
 }
 

@@ -104,6 +104,25 @@ void checkDistance(const ConstraintSet& set, const KnownDistance& d) {
   }
 }
 
+void checkPlaneRelation(const ConstraintSet& set, const PlaneRelation& r) {
+  const std::string at = r.source.empty() ? "" : r.source + ": ";
+  const int groups = static_cast<int>(set.groups.size());
+  for (int g : {r.plane_a, r.plane_b}) {
+    if (g < 0 || g >= groups || set.groups[g].kind != ConstraintKind::kPlane) {
+      throw InputError(at + fmt::format("plane relation: group {} is not a plane group", g));
+    }
+  }
+  if (r.plane_a == r.plane_b) throw InputError(at + "plane relation of a plane with itself");
+  const bool angle = r.kind == PlaneRelation::Kind::kAngle;
+  if (!std::isfinite(r.value) || r.value < 0.0 || (angle && r.value > 1.5707963267948966 + 1e-12)) {
+    throw InputError(at + (angle ? "angle between planes outside [0, 90] deg"
+                                 : "distance between planes: expected a number >= 0 (mm)"));
+  }
+  if (!(r.sigma > 0.0) || !std::isfinite(r.sigma)) {
+    throw InputError(at + "plane relation sigma: expected a positive number");
+  }
+}
+
 }  // namespace
 
 std::string constraintKindName(ConstraintKind kind) {
@@ -155,6 +174,16 @@ ConstraintSet selectPositions(const ConstraintSet& set, const std::vector<std::s
       out.distances.push_back(kept);
     }
   }
+  for (const PlaneRelation& r : set.plane_relations) {
+    const int size = static_cast<int>(new_index.size());
+    if (r.plane_a < 0 || r.plane_b < 0 || r.plane_a >= size || r.plane_b >= size) continue;
+    if (new_index[r.plane_a] >= 0 && new_index[r.plane_b] >= 0) {
+      PlaneRelation kept = r;
+      kept.plane_a = new_index[r.plane_a];
+      kept.plane_b = new_index[r.plane_b];
+      out.plane_relations.push_back(kept);
+    }
+  }
   if (keep) out.tracker = set.tracker;
   return out;
 }
@@ -183,6 +212,7 @@ void validateConstraintSet(const ConstraintSet& set, const KinematicModel& model
     if (group.kind == ConstraintKind::kPlane) checkPlaneNotCollinear(group, model);
   }
   for (const KnownDistance& d : set.distances) checkDistance(set, d);
+  for (const PlaneRelation& r : set.plane_relations) checkPlaneRelation(set, r);
 }
 
 }  // namespace kincal

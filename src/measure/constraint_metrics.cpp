@@ -89,6 +89,25 @@ ConsistencyReport constraintConsistency(const KinematicModel& model, const Const
     r.max_distance_error_mm = std::max(r.max_distance_error_mm, c.error_mm);
     r.distances.push_back(c);
   }
+  for (const PlaneRelation& p : set.plane_relations) {
+    PlaneRelationCheck c;
+    c.plane_a = set.groups[p.plane_a].name;
+    c.plane_b = set.groups[p.plane_b].name;
+    c.angle = p.kind == PlaneRelation::Kind::kAngle;
+    const Eigen::Matrix3Xd A = groupPoints(model, set.groups[p.plane_a], e);
+    const Eigen::Matrix3Xd B = groupPoints(model, set.groups[p.plane_b], e);
+    const Eigen::Vector3d na = planeNormal(A);
+    if (c.angle) {
+      c.expected = p.value * 180.0 / 3.14159265358979323846;
+      c.predicted = std::acos(std::min(1.0, std::abs(na.dot(planeNormal(B))))) * 180.0 /
+                    3.14159265358979323846;
+    } else {
+      c.expected = p.value;
+      c.predicted = std::abs(na.dot(B.rowwise().mean() - A.rowwise().mean()));
+    }
+    c.error = std::abs(c.predicted - c.expected);
+    r.plane_relations.push_back(c);
+  }
   addPositions(set, &r);
   return r;
 }
@@ -122,7 +141,18 @@ nlohmann::json toJson(const ConsistencyReport& report) {
                          {"predicted_mm", d.predicted_mm},
                          {"error_mm", d.error_mm}});
   }
+  nlohmann::json relations = nlohmann::json::array();
+  for (const PlaneRelationCheck& p : report.plane_relations) {
+    const char* unit = p.angle ? "deg" : "mm";
+    relations.push_back({{"plane_a", p.plane_a},
+                         {"plane_b", p.plane_b},
+                         {"kind", p.angle ? "angle" : "distance"},
+                         {std::string("expected_") + unit, p.expected},
+                         {std::string("predicted_") + unit, p.predicted},
+                         {std::string("error_") + unit, p.error}});
+  }
   return {{"consistency_mm", report.mean_mm},
+          {"plane_relations", relations},
           {"position_mean_consistency_mm", report.position_mean_mm},
           {"max_distance_error_mm", report.max_distance_error_mm},
           {"max_flatness_mm", report.max_flatness_mm},

@@ -1,6 +1,7 @@
 #include "kincal/measure/constraint_residuals.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "kincal/model/forward_kinematics.hpp"
@@ -16,6 +17,8 @@ struct GroupGeometry {
   Eigen::MatrixXd dP;  ///< 3n x parameterCount; empty without Jacobian
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::MatrixXd dmean;  ///< 3 x parameterCount
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  ///< plane groups: unit normal
+  Eigen::MatrixXd dnormal;                           ///< plane groups: 3 x parameterCount
 };
 
 GroupGeometry geometry(const KinematicModel& model, const ConstraintGroup& group,
@@ -57,7 +60,7 @@ void fixedPointRows(const GroupGeometry& g, double sigma, int row, ConstraintRes
 // r_i = n . q_i with q_i = p_i - mean and n the least eigenvector of C = sum q q^T / N. The
 // eigenvector's derivative (first-order perturbation of a simple eigenvalue):
 //   dn = -sum_{j != min} v_j v_j^T dC n / (lambda_j - lambda_min).
-void planeRows(const GroupGeometry& g, double sigma, int row, ConstraintResiduals* out,
+void planeRows(GroupGeometry& g, double sigma, int row, ConstraintResiduals* out,
                bool jacobian) {
   const int n = static_cast<int>(g.P.cols());
   const Eigen::Matrix3Xd Q = g.P.colwise() - g.mean;
@@ -69,6 +72,7 @@ void planeRows(const GroupGeometry& g, double sigma, int row, ConstraintResidual
   if (normal[largest] < 0) normal = -normal;
   const Eigen::RowVectorXd s = normal.transpose() * Q;  // signed distances, mm
   out->values.segment(row, n) = s.transpose() / sigma;
+  g.normal = normal;
   if (!jacobian) return;
   const int params = static_cast<int>(g.dP.cols());
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -84,11 +88,38 @@ void planeRows(const GroupGeometry& g, double sigma, int row, ConstraintResidual
   }
   dC_n /= n;
   const Eigen::MatrixXd dnormal = -A * dC_n;  // 3 x params
+  g.dnormal = dnormal;
   for (int i = 0; i < n; ++i) {
     const Eigen::MatrixXd dq = g.dP.middleRows(3 * i, 3) - g.dmean;
     out->jacobian.row(row + i) =
         (normal.transpose() * dq + Q.col(i).transpose() * dnormal) / sigma;
   }
+}
+
+// Angle: theta = acos(|n_a . n_b|), in [0, pi/2]. Distance: |n_a . (m_b - m_a)|.
+void planeRelationRow(const GroupGeometry& a, const GroupGeometry& b, const PlaneRelation& r,
+                      int row, ConstraintResiduals* out, bool jacobian) {
+  if (r.kind == PlaneRelation::Kind::kAngle) {
+    const double c = a.normal.dot(b.normal);
+    const double abs_c = std::min(1.0, std::abs(c));
+    out->values[row] = (std::acos(abs_c) - r.value) / r.sigma;
+    if (!jacobian) return;
+    const double sine = std::sqrt(std::max(1e-300, 1.0 - abs_c * abs_c));
+    const double sign = c < 0.0 ? -1.0 : 1.0;
+    out->jacobian.row(row) = -sign / sine *
+                             (b.normal.transpose() * a.dnormal + a.normal.transpose() * b.dnormal) /
+                             r.sigma;
+    return;
+  }
+  const Eigen::Vector3d between = b.mean - a.mean;
+  const double d = a.normal.dot(between);
+  out->values[row] = (std::abs(d) - r.value) / r.sigma;
+  if (!jacobian) return;
+  const double sign = d < 0.0 ? -1.0 : 1.0;
+  out->jacobian.row(row) = sign *
+                           (between.transpose() * a.dnormal +
+                            a.normal.transpose() * (b.dmean - a.dmean)) /
+                           r.sigma;
 }
 
 }  // namespace
@@ -99,7 +130,8 @@ int constraintRowCount(const ConstraintSet& set) {
     const int n = static_cast<int>(g.configurations.size());
     rows += g.kind == ConstraintKind::kPlane ? n : 3 * n;
   }
-  return rows + static_cast<int>(set.distances.size()) + residualRows(set.tracker);
+  return rows + static_cast<int>(set.distances.size()) +
+         static_cast<int>(set.plane_relations.size()) + residualRows(set.tracker);
 }
 
 Eigen::Matrix3Xd groupPoints(const KinematicModel& model, const ConstraintGroup& group,
@@ -151,6 +183,11 @@ ConstraintResiduals constraintResiduals(const KinematicModel& model, const Const
       const Eigen::Vector3d u = length > 0.0 ? Eigen::Vector3d(delta / length) : Eigen::Vector3d::Zero();
       out.jacobian.row(row) = u.transpose() * (a.dmean - b.dmean) / d.sigma_mm;
     }
+    ++row;
+  }
+  for (const PlaneRelation& relation : set.plane_relations) {
+    planeRelationRow(geometries[relation.plane_a], geometries[relation.plane_b], relation, row,
+                     &out, jacobian);
     ++row;
   }
   if (!set.tracker.measurements.empty()) {

@@ -229,6 +229,29 @@ TEST(ConstraintIdentifiability, WithoutADistanceTheScaleIsUnobservable) {
                   .length_reference);
 }
 
+TEST(ConstraintIdentifiability, ADistanceBetweenPlanesIsALengthReference) {
+  const KinematicModel model = builtinModel("panda");
+  Random rng(15);
+  SocketSimulationOptions o;
+  o.positions = 0;
+  o.plane_groups = 3;
+  o.configurations_per_plane = 15;
+  const Eigen::VectorXd truth = drawParameterErrors(model, {1.0, 0.001}, rng);
+  ConstraintSet set = simulateConstraintData(model, truth, o, rng);
+  const std::vector<int> candidates = defaultFreeParameters(model);
+  EXPECT_FALSE(analyzeConstraintIdentifiability(model, set, candidates, {}).length_reference);
+  set.plane_relations.push_back({PlaneRelation::Kind::kAngle, 0, 1, 0.5, 1e-4, ""});
+  EXPECT_FALSE(analyzeConstraintIdentifiability(model, set, candidates, {}).length_reference);
+  set.plane_relations.push_back({PlaneRelation::Kind::kDistance, 0, 2, 40.0, 0.05, ""});
+  validateConstraintSet(set, model);
+  const ConstraintIdentifiability a = analyzeConstraintIdentifiability(model, set, candidates, {});
+  EXPECT_TRUE(a.length_reference);
+  EXPECT_TRUE(removedAsUnobservable(a, "base.y"));
+  const ConsistencyReport r = constraintConsistency(model, set, truth);
+  ASSERT_EQ(r.plane_relations.size(), 2u);
+  EXPECT_LT(r.max_flatness_mm, 1e-9);
+}
+
 TEST(ConstraintIdentifiability, TheBasePoseActsLikeTheSocketCentres) {
   const KinematicModel model = builtinModel("irb140");
   Random rng(4);

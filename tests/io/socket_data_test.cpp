@@ -98,6 +98,19 @@ TEST(ConstraintFiles, ReadsGroupsAndDistances) {
   ASSERT_EQ(set.distances.size(), 1u);
   EXPECT_DOUBLE_EQ(set.distances[0].sigma_mm, 0.1);
   validateConstraintSet(set, model);
+  // Between plane groups: angles and distances become plane relations.
+  write(dir + "/p.csv",
+        "group,kind,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,j7_deg\n"
+        "top,plane,0,10,0,-90,0,90,0\ntop,plane,5,10,0,-90,0,90,0\ntop,plane,0,15,0,-90,0,90,0\n"
+        "side,plane,0,20,0,-90,0,90,0\nside,plane,0,20,5,-90,0,90,0\nside,plane,0,25,0,-80,0,90,0\n");
+  write(dir + "/a.csv", "group_a,group_b,angle_deg,sigma_deg\ntop,side,90,0.05\n");
+  ConstraintSet planes = readGroupCsv(dir + "/p.csv", model);
+  addDistancesCsv(dir + "/a.csv", &planes);
+  ASSERT_EQ(planes.plane_relations.size(), 1u);
+  EXPECT_NEAR(planes.plane_relations[0].value, 3.14159265358979 / 2, 1e-12);
+  EXPECT_TRUE(planes.distances.empty());
+  write(dir + "/a.csv", "group_a,group_b,angle_deg\ns0,s1,90\n");
+  EXPECT_THROW(addDistancesCsv(dir + "/a.csv", &set), InputError);  // sockets, not planes
   write(dir + "/d.csv", "group_a,group_b,distance_mm\ns0,s2,50\n");
   EXPECT_THROW(addDistancesCsv(dir + "/d.csv", &set), InputError);
   write(dir + "/g.csv", "group,kind,j1_deg,j2_deg,j3_deg,j4_deg,j5_deg,j6_deg,j7_deg\ns,cone,1,2,3,4,5,6,7\n");

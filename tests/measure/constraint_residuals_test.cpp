@@ -32,6 +32,10 @@ TEST(ConstraintResiduals, JacobianMatchesCentralDifferences) {
   Random rng(3);
   const Eigen::VectorXd true_error = drawParameterErrors(model, {1.0, 0.001}, rng);
   ConstraintSet set = noisySet(model, true_error);
+  // An angle and a distance between the two (random) planes, then tracker rows: the last rows.
+  const int planes_first = static_cast<int>(set.groups.size()) - 2;
+  set.plane_relations.push_back({PlaneRelation::Kind::kAngle, planes_first, planes_first + 1, 0.7, 0.001, ""});
+  set.plane_relations.push_back({PlaneRelation::Kind::kDistance, planes_first, planes_first + 1, 30.0, 0.1, ""});
   // Tracker rows in the same fit: the last rows.
   set.tracker = simulateMeasurements(model, true_error, randomConfigurations(model, 3, rng),
                                      NoiseModel::gaussian(0.1), rng);
@@ -64,7 +68,12 @@ TEST(ConstraintResiduals, JacobianMatchesCentralDifferences) {
                set.tracker.measurements[0].p_world_tcp_mm.x()) / set.tracker.measurements[0].sigma_position_mm.x(),
               1e-9);
   ASSERT_GT(distance_rows, 0);
-  const Eigen::Index distance_first = tracker_first - distance_rows;
+  const Eigen::Index relation_first = tracker_first - 2;
+  EXPECT_LT((r.jacobian.middleRows(relation_first, 2) - numeric.middleRows(relation_first, 2))
+                .cwiseAbs().maxCoeff(),
+            1e-6 * numeric.middleRows(relation_first, 2).cwiseAbs().maxCoeff());
+  EXPECT_GT(numeric.middleRows(relation_first, 2).cwiseAbs().maxCoeff(), 1.0);
+  const Eigen::Index distance_first = relation_first - distance_rows;
   EXPECT_LT((r.jacobian.middleRows(distance_first, distance_rows) -
              numeric.middleRows(distance_first, distance_rows)).cwiseAbs().maxCoeff(),
             1e-6 * std::max(1.0, numeric.middleRows(distance_first, distance_rows).cwiseAbs().maxCoeff()));

@@ -5,8 +5,11 @@
 //   front/s0,point,front,12.5,-40.1,...        position are optional columns (default point,
 //   table,plane,,3.2,...                        position = group); joints j<k>_deg or j<k>_rad
 // distances.csv:
-//   group_a,group_b,distance_mm,sigma_mm       sigma_mm optional (default 0.1)
-//   front/s0,front/s1,50.0,0.05
+//   group_a,group_b,distance_mm,sigma_mm       sigma_mm optional (default 0.1); between two
+//   front/s0,front/s1,50.0,0.05                plane groups: the distance between the planes
+// or, between plane groups, angles:
+//   group_a,group_b,angle_deg,sigma_deg        sigma_deg optional (default 0.01)
+//   top,side,90,0.02
 //
 //   ConstraintSet set = readGroupCsv("groups.csv", model);
 //   addDistancesCsv("distances.csv", &set);

@@ -61,10 +61,24 @@ struct KnownDistance {
   std::string source;         ///< where it was given ("constraints.csv:3", "--socket-distance")
 };
 
+/// A known relation between two plane groups: the angle between their planes (rad, in
+/// [0, pi/2]: the normals' sign is not known), or the distance (mm) from the first plane to the
+/// centroid of the second's contacts (for parallel faces: their distance).
+struct PlaneRelation {
+  enum class Kind { kAngle, kDistance };
+  Kind kind = Kind::kAngle;
+  int plane_a = -1;      ///< index into ConstraintSet::groups
+  int plane_b = -1;
+  double value = 0.0;    ///< rad or mm
+  double sigma = 0.0;    ///< rad or mm
+  std::string source;
+};
+
 /// All the constraint rows of one calibration.
 struct ConstraintSet {
   std::vector<ConstraintGroup> groups;
   std::vector<KnownDistance> distances;
+  std::vector<PlaneRelation> plane_relations;
   /// Instrument rows (a tracker's positions, in the model's world frame) fitted together with
   /// the constraints; they also make the base pose and the scale observable. May be empty.
   MeasurementSet tracker;
@@ -90,7 +104,9 @@ ConstraintSet selectPositions(const ConstraintSet& set, const std::vector<std::s
 /// whose configurations are all identical (it constrains nothing); a distance naming a group
 /// that does not exist, a plane group, or twice the same group; a non-positive distance or
 /// sigma; a plane group whose points, at the nominal geometry, are collinear (the plane is not
-/// defined). Messages start with the group's first source ("file:line: ...").
+/// defined); a plane relation that does not join two different plane groups, an angle outside
+/// [0, 90] deg, a negative distance or a non-positive sigma. Messages start with the group's
+/// first source ("file:line: ...").
 void validateConstraintSet(const ConstraintSet& set, const KinematicModel& model);
 
 }  // namespace kincal

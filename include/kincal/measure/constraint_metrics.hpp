@@ -51,11 +51,21 @@ struct DistanceCheck {
   double error_mm = 0.0;      ///< |predicted - expected|
 };
 
+/// A known relation between planes as the model predicts it.
+struct PlaneRelationCheck {
+  std::string plane_a, plane_b;
+  bool angle = true;       ///< angle (deg) or distance (mm)
+  double expected = 0.0;   ///< deg or mm
+  double predicted = 0.0;  ///< deg or mm
+  double error = 0.0;      ///< |predicted - expected|, deg or mm
+};
+
 /// All figures of a set for one parameter vector.
 struct ConsistencyReport {
   std::vector<GroupConsistency> groups;
   std::vector<PositionConsistency> positions;
   std::vector<DistanceCheck> distances;
+  std::vector<PlaneRelationCheck> plane_relations;
   double mean_mm = 0.0;           ///< mean consistency error over all fixed-point configurations
   double position_mean_mm = 0.0;  ///< mean of the positions' consistency errors
   double max_distance_error_mm = 0.0;

@@ -7,6 +7,8 @@
 //   plane        n(e) = least eigenvector of the scatter of p_i about their mean,
 //                r_i = n . (p_i - mean p) / sigma                                  (1 row)
 //   distance     r = (|c_a - c_b| - d) / sigma_d                                   (1 row)
+//   plane angle  r = (acos |n_a . n_b| - theta) / sigma_theta                      (1 row)
+//   plane offset r = (|n_a . (m_b - m_a)| - d) / sigma_d                           (1 row)
 // with p_i(e) the position (mm, world frame) of the group's target in configuration i. The
 // Jacobian is the exact derivative of these projected residuals, the centre's (and the plane's)
 // own dependence on e included (for the plane through the derivative of the eigenvector), so
@@ -25,8 +27,9 @@
 namespace kincal {
 
 /// Residual rows of a set: 3 per fixed-point configuration, 1 per plane configuration, 1 per
-/// distance, then the tracker rows (3 or 6 each, modelled minus measured, in sigmas). The rows
-/// follow the groups in order, then the distances, then the tracker.
+/// distance, 1 per plane relation, then the tracker rows (3 or 6 each, modelled minus measured,
+/// in sigmas). The rows follow the groups in order, then the distances, the plane relations and
+/// the tracker.
 int constraintRowCount(const ConstraintSet& set);
 
 /// Weighted residuals and their Jacobian.
