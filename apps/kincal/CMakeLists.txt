@@ -8,6 +8,9 @@ add_executable(kincal_cli
   command_analyze.cpp
   command_calibrate.cpp
   command_diagnose.cpp
+  constraint_calibrate.cpp
+  constraint_simulate.cpp
+  constraint_plan.cpp
   command_evaluate.cpp
   command_study.cpp
   command_compensate.cpp

@@ -24,6 +24,9 @@
 #include "kincal/model/units.hpp"
 
 // measure
+#include "kincal/measure/constraint_measurement.hpp"
+#include "kincal/measure/constraint_metrics.hpp"
+#include "kincal/measure/constraint_residuals.hpp"
 #include "kincal/measure/error_statistics.hpp"
 #include "kincal/measure/measurement.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
@@ -35,6 +38,9 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/ceres_calibration.hpp"
 #include "kincal/identify/column_scaling.hpp"
+#include "kincal/identify/constraint_calibration.hpp"
+#include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/identify/constraint_validation.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/identify/frame_registration.hpp"
 #include "kincal/identify/identifiability.hpp"
@@ -46,10 +52,12 @@
 #include "kincal/identify/setup_diagnosis.hpp"
 
 // campaign
+#include "kincal/campaign/constraint_simulation.hpp"
 #include "kincal/campaign/monte_carlo.hpp"
 #include "kincal/campaign/planning_comparison.hpp"
 #include "kincal/campaign/pose_planning.hpp"
 #include "kincal/campaign/simulation.hpp"
+#include "kincal/campaign/socket_planning.hpp"
 #include "kincal/campaign/study.hpp"
 
 // deploy
@@ -60,6 +68,7 @@
 #include "kincal/io/atomic_file.hpp"
 #include "kincal/io/builtin_models.hpp"
 #include "kincal/io/calibration_report.hpp"
+#include "kincal/io/constraint_files.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
 #include "kincal/io/json_report.hpp"
 #include "kincal/io/measurement_csv.hpp"
@@ -67,5 +76,6 @@
 #include "kincal/io/parameter_table.hpp"
 #include "kincal/io/plan_csv.hpp"
 #include "kincal/io/program_csv.hpp"
+#include "kincal/io/socket_data.hpp"
 #include "kincal/io/study_figures.hpp"
 #include "kincal/io/urdf.hpp"
