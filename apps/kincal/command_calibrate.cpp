@@ -523,8 +523,12 @@ int runCalibrate(CalibrateOptions o) {
   }
   const int equations = residualRows(data);
   // ---- the solve, with the set-up checks around it ----
-  const auto solveFrom = [&](const MeasurementSet& d, const Eigen::VectorXd& from) {
-    return solveProblem(o, model, d, candidates, analysis_options, from);
+  // Every solve starts from the nominal geometry (after the closed-form frames), also when the
+  // weights or the instrument frame changed: the choice of the parameter set compares
+  // candidates that hold the parameters they leave out at that start, so a start taken from an
+  // earlier fit would freeze its values in every candidate and make the smallest set look best.
+  const auto solveFrom = [&](const MeasurementSet& d, const Eigen::VectorXd& /*from*/) {
+    return solveProblem(o, model, d, candidates, analysis_options, start);
   };
   CalibrationRun run = solveFrom(data, start);
   if (frames && frames->orientation_frame_estimated) {
