@@ -47,7 +47,8 @@ __version__ = "0.1.0"
 
 def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, scaling="paper",
               solver="kincal", reanalyze=True, cross_validate="auto", mu0=1e-3, lambda_=5.0,
-              max_iterations=100, free=(), fix=(), only=(), validation=None):
+              max_iterations=100, free=(), fix=(), only=(), validation=None, select="cv",
+              weights="auto", orientation_frame="auto", accept_poor_fit=False):
     """Identifies the parameter errors of `model` from `data`, as `kincal calibrate` does.
 
     model: kincal.Model. data: kincal.Measurements (from arrays or read_measurements).
@@ -59,13 +60,25 @@ def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, s
     solver: 'kincal' (Levenberg-Marquardt) or 'ceres'.
     reanalyze: repeat the identifiability analysis at the estimate and solve again when the
       identifiable set changes.
-    cross_validate: accuracy on held-out poses: 'none', 'auto' (kfold:5 from 10 measurements),
+    cross_validate: accuracy on held-out poses: 'none', 'auto' (kfold:5 from 10 configurations),
       'holdout[:FRACTION]', 'kfold[:K]' or 'loo'.
     mu0, lambda_, max_iterations: Levenberg-Marquardt's initial damping, damping factor (the
       paper: 2.5 < lambda < 10) and iteration limit.
     free, fix: parameter names added to / removed from the model's default free set.
     only: identify only these parameters (and the frames, when found in closed form).
     validation: kincal.Measurements of poses not used for fitting, reported on in to_dict().
+    select: how the parameter set is chosen: 'cv' (the prefix of the elimination path with the
+      lowest estimated held-out position error, mm; result.selection holds the curve) or
+      'paper' (remove parameters while the condition number is above threshold).
+    weights: 'auto' estimates the sigmas the data does not state (mm, rad) from the residuals
+      (variance components; result.weights) and solves again from the nominal start; 'stated'
+      keeps the stated or default sigmas.
+    orientation_frame: measured orientations in a frame of their own, turned against the
+      position frame: 'auto' (estimated when the tool rotation alone leaves over 1 deg rms),
+      'none' or 'estimate'.
+    accept_poor_fit: keep a fit that does not explain the measurements (typical residual over
+      20 sigma, or orientations over 3 deg rms). When False such a fit is returned with status
+      'poor fit' (usable False) and result.diagnosis ranking the likely set-up mistakes.
 
     The measurement standard deviations (mm, rad) weight the residuals. The GIL is released
     while the calibration runs. Returns a kincal.CalibrationResult; a numerical failure is its
@@ -78,6 +91,8 @@ def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, s
         "register": register, "robust": robust, "threshold": threshold, "scaling": scaling,
         "solver": solver, "reanalyze": reanalyze, "cross_validate": cross_validate, "mu0": mu0,
         "lambda_": lambda_, "max_iterations": max_iterations, "free": names(free),
-        "fix": names(fix), "only": names(only), "validation": validation,
+        "fix": names(fix), "only": names(only), "validation": validation, "select": select,
+        "weights": weights, "orientation_frame": orientation_frame,
+        "accept_poor_fit": accept_poor_fit,
     }
     return _kincal._calibrate(model, data, options)

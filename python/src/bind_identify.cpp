@@ -12,11 +12,14 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "calibrate_pipeline.hpp"
+#include "kincal/identify/frame_registration.hpp"
 #include "kincal/identify/identifiability.hpp"
+#include "kincal/identify/model_selection.hpp"
 #include "kincal/identify/observability.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/json_report.hpp"
 #include "kincal/measure/error_statistics.hpp"
+#include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/model/forward_kinematics.hpp"
 #include "kincal/model/jacobian.hpp"
 
@@ -46,6 +49,10 @@ CalibrateSettings calibrateSettingsFrom(const py::dict& options) {
       {"fix", [names](CalibrateSettings& s, const py::handle& v) { s.fix = names(v); }},
       {"only", [names](CalibrateSettings& s, const py::handle& v) { s.only = names(v); }},
       {"validation", [](CalibrateSettings& s, const py::handle& v) { s.validation = v.cast<MeasurementSet>(); }},
+      {"select", [](CalibrateSettings& s, const py::handle& v) { s.select = v.cast<std::string>(); }},
+      {"weights", [](CalibrateSettings& s, const py::handle& v) { s.weights = v.cast<std::string>(); }},
+      {"orientation_frame", [](CalibrateSettings& s, const py::handle& v) { s.orientation_frame = v.cast<std::string>(); }},
+      {"accept_poor_fit", [](CalibrateSettings& s, const py::handle& v) { s.accept_poor_fit = v.cast<bool>(); }},
   };
   CalibrateSettings settings;
   for (const auto& item : options) {
@@ -83,6 +90,33 @@ std::vector<std::string> namesOf(const KinematicModel& model, const std::vector<
   return out;
 }
 
+/// Above this RMS error (mm) of the nominal model the measurements are in a frame of their own:
+/// the frames are found in closed form before the candidates are fitted (as `kincal analyze`).
+constexpr double kRegisterAboveRms_mm = 10.0;
+
+/// The selection curve of measured data: its JSON (none when the frames could not be found)
+/// and its text.
+struct SelectionCurve {
+  std::optional<nlohmann::json> json;
+  std::string text;
+};
+
+SelectionCurve selectionCurve(KinematicModel model, const MeasurementSet& data,
+                              const std::vector<int>& candidates,
+                              const IdentifiabilityOptions& analysis) {
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
+  if (statisticsOf(measurementErrors(model, zero, data).position_mm).rms_mm >
+      kRegisterAboveRms_mm) {
+    FrameEstimate frames;
+    model = withRegisteredFrames(model, data, {}, &frames);
+    if (!frames.usable()) return {std::nullopt, "no selection curve: the frames could not be found\n"};
+  }
+  ModelSelectionOptions options;
+  options.analysis = analysis;
+  const ModelSelection selection = selectModel(model, data, candidates, options);
+  return {toJson(selection, model), selection.curveText() + selection.briefReport(model)};
+}
+
 py::object analyze(const KinematicModel& model, const py::object& q_or_data, double threshold,
                    const std::string& scaling, const std::vector<std::string>& free,
                    const std::vector<std::string>& fix) {
@@ -94,8 +128,10 @@ py::object analyze(const KinematicModel& model, const py::object& q_or_data, dou
   options.validate();
   std::vector<Eigen::VectorXd> qs;
   std::string source = "arrays";
+  const MeasurementSet* data_given = nullptr;
   if (py::isinstance<MeasurementSet>(q_or_data)) {
     const MeasurementSet& data = q_or_data.cast<const MeasurementSet&>();
+    data_given = &data;
     checkMeasurementsFor(model, data);
     qs = configurations(data);
     source = data.source;
@@ -121,11 +157,13 @@ py::object analyze(const KinematicModel& model, const py::object& q_or_data, dou
   }
   IdentifiabilityResult r;
   ObservabilityIndices indices;
+  std::optional<SelectionCurve> selection;
   {
     py::gil_scoped_release release;
     r = analyzeIdentifiability(model, identificationJacobian(model, qs, Rows::kPosition),
                                candidates, options, rowsPerPose(Rows::kPosition));
     indices = observabilityOfPoses(model, qs, r.identifiable, options.scaling);
+    if (data_given != nullptr) selection = selectionCurve(model, *data_given, candidates, options);
   }
   nlohmann::json report;
   report["command"] = "analyze";
@@ -141,6 +179,7 @@ py::object analyze(const KinematicModel& model, const py::object& q_or_data, dou
   observability["of"] = "identifiable parameters";
   observability["column_scaling"] = columnScalingName(options.scaling);
   report["observability"] = observability;
+  if (selection && selection->json) report["selection"] = *selection->json;
   py::dict arrays;
   arrays["identifiable"] = namesOf(model, r.identifiable);
   arrays["removed"] = namesOf(model, r.removed);
@@ -148,6 +187,7 @@ py::object analyze(const KinematicModel& model, const py::object& q_or_data, dou
   arrays["condition_initial"] = r.condition_initial;
   arrays["condition_final"] = r.condition_final;
   arrays["summary"] = r.briefReport();
+  if (selection) arrays["selection_text"] = selection->text;
   return record("Analysis", toPython(report), arrays);
 }
 
@@ -187,8 +227,9 @@ A numerical failure is a status, not an exception: check usable (or status) befo
 model. to_dict() is the kincal program's --json report for the same inputs.)")
       .def_property_readonly("status", &CalibrationOutcome::status,
                              "'converged', 'iteration limit', 'no progress', 'invalid problem', "
-                             "'ill-conditioned', or 'frames: <status>' when the frames could not "
-                             "be found (str).")
+                             "'ill-conditioned', 'poor fit' (the fit does not explain the "
+                             "measurements and accept_poor_fit was False: see diagnosis), or "
+                             "'frames: <status>' when the frames could not be found (str).")
       .def_property_readonly("message", &CalibrationOutcome::message, "What happened (str).")
       .def_property_readonly("usable", &CalibrationOutcome::usable,
                              "True when the calibrated model may be used (bool).")
@@ -242,8 +283,37 @@ model. to_dict() is the kincal program's --json report for the same inputs.)")
                              "Measurements whose residual is far above the others (records).")
       .def_property_readonly("cross_validation", [](const CalibrationOutcome& o) -> py::object {
             if (!o.cross_validation) return py::none();
-            return record("CrossValidation", toPython(toJson(*o.cross_validation))); },
-                             "Errors on held-out poses (mm), or None when not run.")
+            nlohmann::json cv = toJson(*o.cross_validation);
+            cv["nested_selection"] = o.run.selection.has_value();
+            return record("CrossValidation", toPython(cv)); },
+                             "Errors on held-out poses (mm), or None when not run; "
+                             "nested_selection: the parameter set was chosen again inside every "
+                             "fold (select='cv').")
+      .def_property_readonly("selection", [](const CalibrationOutcome& o) -> py::object {
+            if (!o.run.selection) return py::none();
+            return record("Selection", toPython(toJson(*o.run.selection, o.model))); },
+                             "The choice of the parameter set with select='cv' (record: the "
+                             "curve of candidates with their estimated held-out errors, mm, the "
+                             "chosen and the paper's set), or None with select='paper'.")
+      .def_property_readonly("weights", [](const CalibrationOutcome& o) -> py::object {
+            if (!o.weights) return py::none();
+            return record("Weights", toPython(toJson(*o.weights))); },
+                             "The sigmas estimated from the residuals with weights='auto' "
+                             "(record: components with sigma and standard_error, mm or rad), or "
+                             "None when none was estimated.")
+      .def_property_readonly("fit_quality", [](const CalibrationOutcome& o) {
+            return record("FitQuality", toPython(toJson(o.fit_quality))); },
+                             "Residuals of the fit against the sigmas (record: poor, message, "
+                             "position_rms_mm, orientation_rms_deg, ratios in sigmas).")
+      .def_property_readonly("start_quality", [](const CalibrationOutcome& o) {
+            return record("FitQuality", toPython(toJson(o.start_quality))); },
+                             "The same at the start, after the closed-form frames (record).")
+      .def_property_readonly("diagnosis", [](const CalibrationOutcome& o) -> py::object {
+            if (!o.diagnosis) return py::none();
+            return record("SetUpDiagnosis", toPython(toJson(*o.diagnosis))); },
+                             "The set-up diagnosis run when the fit is poor (record: as_given, "
+                             "mistake_found, message, ranked hypotheses with id, description, "
+                             "fix and residuals in sigmas, mm, deg), or None.")
       .def("to_dict", [](const CalibrationOutcome& o) { return toPython(o.report()); },
            "The kincal program's JSON report (calibrate --json) as dicts and lists.")
       .def("summary", [](const CalibrationOutcome& o) { return o.run.result.briefReport(); },
@@ -288,7 +358,10 @@ removed while the column-scaled condition number k(J) is above it. scaling: 'pap
 'unit-norm' or 'none'. free / fix: parameter names added to / removed from the model's default
 free set. Returns an Analysis record: identifiable and removed (names), singular_values,
 condition_initial, condition_final, identifiability (with the elimination steps and their
-reasons), observability (O1..O5, D; of the identifiable set); to_dict() is the program's JSON.)");
+reasons), observability (O1..O5, D; of the identifiable set) and, for Measurements, selection
+(the estimated held-out error, mm, of every candidate set on the elimination path, as
+`kincal analyze --data`; the frames are found first when the nominal model is over 10 mm rms
+off) with selection_text; to_dict() is the program's JSON.)");
   m.def("evaluate", &evaluate, py::arg("model"), py::arg("data"),
         R"(Position errors of model on the measurements, as `kincal evaluate` reports them.
 

@@ -75,6 +75,9 @@ MeasurementSet measurementsFromArrays(const py::object& q, const py::object& pos
     if (m.has_orientation) m.R_world_tcp = R[static_cast<size_t>(i)];
     m.sigma_position_mm = s_p[static_cast<size_t>(i)];
     m.sigma_orientation_rad = s_o[static_cast<size_t>(i)];
+    // Sigmas given are stated: calibrate(weights="auto") estimates only the defaults.
+    m.sigma_position_stated = !sigma.is_none();
+    m.sigma_orientation_stated = !sigma_orientation.is_none();
     if (T[i] != std::floor(T[i]) || T[i] < -1) {
       throw InputError(fmt::format("targets[{}]: {} is not a target index (-1 for the TCP, 0.. "
                                    "for Model.targets)", i, T[i]));
@@ -184,9 +187,10 @@ source="arrays"):
   positions: (n, 3) measured TCP (target) positions in the world (instrument) frame, mm;
   orientations: (n, 3, 3) measured rotation matrices R_world_tcp, or None (positions only);
   sigma: standard deviation of each position coordinate, mm: a number, (3,) or (n, 3);
-    None: 1 mm;
+    None: 1 mm, a default that calibrate(weights="auto") estimates from the residuals (a
+    sigma given is stated and kept);
   sigma_orientation: of each orientation component, rad: a number, (3,) or (n, 3);
-    None: 0.001 rad;
+    None: 0.001 rad (estimated likewise);
   targets: (n,) target index per pose into Model.targets, -1 for the TCP; None: all TCP.
 Bad arrays (wrong shape, NaN, non-numeric dtype) raise kincal.InputError or TypeError.)");
   cls.def(py::init(&measurementsFromArrays), py::arg("q"), py::arg("positions"),

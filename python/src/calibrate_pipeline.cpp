@@ -56,7 +56,8 @@ std::vector<int> chooseCandidates(const KinematicModel& model, const std::vector
   return out;
 }
 
-/// The cross-validation setting: none, auto (kfold:5 from 10 poses), holdout[:F], kfold[:K], loo.
+/// The cross-validation setting: none, auto (kfold:5 from 10 configurations), holdout[:F],
+/// kfold[:K], loo. `poses`: the number of configurations (folds hold out whole ones).
 std::optional<CrossValidationOptions> crossValidationFrom(const std::string& text, int poses) {
   std::string scheme = text, argument;
   const size_t colon = text.find(':');
@@ -68,6 +69,7 @@ std::optional<CrossValidationOptions> crossValidationFrom(const std::string& tex
   CrossValidationOptions cv;
   if (scheme == "auto") {
     if (poses < 10) return std::nullopt;
+    cv.scheme = CrossValidationScheme::kKFold;
     cv.folds = 5;
     return cv;
   }
@@ -108,9 +110,43 @@ nlohmann::json accuracyJson(const MeasurementErrors& before, const MeasurementEr
   return out;
 }
 
+OrientationFrameMode orientationFrameMode(const std::string& text) {
+  if (text == "auto") return OrientationFrameMode::kAuto;
+  if (text == "none") return OrientationFrameMode::kNone;
+  if (text == "estimate") return OrientationFrameMode::kEstimate;
+  throw InputError("orientation_frame '" + text +
+                   "' not understood; expected auto, none or estimate");
+}
+
+ParameterSelection selectionFrom(const std::string& text) {
+  ParameterSelection selection = ParameterSelection::kCrossValidation;
+  if (!parseParameterSelection(text, &selection)) {
+    throw InputError("select '" + text + "' not understood; expected cv or paper");
+  }
+  return selection;
+}
+
+IdentifiabilityOptions analysisOptions(const CalibrateSettings& s) {
+  IdentifiabilityOptions options;
+  options.condition_threshold = s.threshold;
+  parseColumnScaling(s.scaling, &options.scaling);
+  return options;
+}
+
+/// The settings of runCalibration (the program's runOptionsFrom).
+CalibrationRunOptions runOptionsOf(const CalibrateSettings& s) {
+  CalibrationRunOptions run_options;
+  run_options.analysis = analysisOptions(s);
+  run_options.solver = s.solver_options;
+  run_options.reanalyze_at_estimate = s.reanalyze;
+  run_options.selection = selectionFrom(s.select);
+  return run_options;
+}
+
 /// The frames in closed form when asked or when the nominal model is far off; the tool rotation
-/// for 6-D data otherwise. False when the frames could not be found.
-bool placeFrames(CalibrationOutcome& o) {
+/// and the instrument's orientation frame for 6-D data otherwise. `o.data` receives the
+/// orientations turned into the position frame. False when the frames could not be found.
+bool placeFrames(CalibrationOutcome& o, const MeasurementSet& measured) {
   const std::string& mode = o.settings.register_frames;
   bool do_register = mode == "world" || mode == "world+tool";
   if (mode == "auto") {
@@ -118,15 +154,27 @@ bool placeFrames(CalibrationOutcome& o) {
     do_register = statisticsOf(measurementErrors(o.model, zero, o.data).position_mm).rms_mm >
                   kAutoRegisterRms_mm;
   }
+  FrameRegistrationOptions registration;
+  registration.orientation_frame = orientationFrameMode(o.settings.orientation_frame);
+  FrameEstimate estimate;
   if (do_register) {
-    FrameRegistrationOptions registration;
     registration.estimate_tool = mode != "world";
-    FrameEstimate estimate;
     o.model = withRegisteredFrames(o.model, o.data, registration, &estimate);
     o.frames = estimate;
+    if (estimate.orientation_frame_estimated) {
+      o.data = inPositionFrame(measured, estimate.R_instrument_world);
+    }
     return estimate.usable();
   }
-  if (hasOrientation(o.data)) o.model = withToolRotation(o.model, estimateToolRotation(o.model, o.data));
+  if (hasOrientation(o.data)) {
+    o.model = withOrientationFrames(o.model, o.data, registration, &estimate);
+    if (estimate.orientation_frame_estimated) {
+      o.data = inPositionFrame(measured, estimate.R_instrument_world);
+      estimate.status = FrameStatus::kConverged;
+      estimate.message = "orientation frames only (--register none)";
+      o.frames = estimate;
+    }
+  }
   return true;
 }
 
@@ -163,60 +211,175 @@ std::pair<int, int> distinctEquations(const MeasurementSet& data) {
   return {distinct, equations};
 }
 
-IdentifiabilityOptions analysisOptions(const CalibrateSettings& s) {
-  IdentifiabilityOptions options;
-  options.condition_threshold = s.threshold;
-  parseColumnScaling(s.scaling, &options.scaling);
-  return options;
+CalibrationResult solveWith(const CalibrateSettings& s, const KinematicModel& model,
+                            const MeasurementSet& data, const std::vector<int>& parameters) {
+#ifdef KINCAL_HAVE_CERES
+  if (s.solver == "ceres") return calibrateWithCeres(model, data, parameters, s.solver_options);
+#endif
+  return calibrate(model, data, parameters, s.solver_options);
 }
 
-void solve(CalibrationOutcome& o, const std::vector<int>& candidates) {
-  const IdentifiabilityOptions analysis = analysisOptions(o.settings);
-  const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(o.model));
-  const auto [distinct, distinct_equations] = distinctEquations(o.data);
-  CalibrationResult& result = o.run.result;
-  if (distinct_equations < static_cast<int>(candidates.size()) || o.settings.solver != "kincal") {
-    o.run.analysis = analyzeIdentifiability(o.model, weightedJacobian(o.model, o.data, start),
-                                            candidates, analysis);
+void addWarning(CalibrationOutcome& o, const std::string& text) {
+  for (const std::string& w : o.warnings) {
+    if (w == text) return;
   }
+  o.warnings.push_back(text);
+}
+
+/// The program's solveProblem: analyses the candidates on `data` and solves from the nominal
+/// start with the solver and the selection asked for.
+CalibrationRun solveProblem(CalibrationOutcome& o, const MeasurementSet& data,
+                            const std::vector<int>& candidates) {
+  const CalibrateSettings& s = o.settings;
+  const IdentifiabilityOptions analysis = analysisOptions(s);
+  const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(o.model));
+  const auto [distinct, distinct_equations] = distinctEquations(data);
+  CalibrationRun run;
+  const auto analyzeAtStart = [&] {
+    run.analysis = analyzeIdentifiability(o.model, weightedJacobian(o.model, data, start),
+                                          candidates, analysis);
+    run.nominal_analysis = run.analysis;
+  };
   if (distinct_equations < static_cast<int>(candidates.size())) {
-    result.status = SolverStatus::kInvalidProblem;
+    analyzeAtStart();
+    run.result.status = SolverStatus::kInvalidProblem;
     const std::string what =
-        distinct == o.data.size()
+        distinct == data.size()
             ? fmt::format("{} poses give {} equations", distinct, distinct_equations)
             : fmt::format("{} measurements at only {} distinct pose{} give {} equations",
-                          o.data.size(), distinct, distinct == 1 ? "" : "s", distinct_equations);
-    result.message = fmt::format(
+                          data.size(), distinct, distinct == 1 ? "" : "s", distinct_equations);
+    run.result.message = fmt::format(
         "{}, fewer than the {} candidate parameters; measure at least {} different poses (the "
         "paper recommends 2 to 3 times as many equations as parameters)",
         what, candidates.size(), (candidates.size() + 2) / 3);
-    result.parameters = o.run.analysis.identifiable;
-    result.error = start;
-    return;
+    run.result.parameters = run.analysis.identifiable;
+    run.result.error = start;
+    return run;
   }
-  if (o.settings.solver == "kincal") {
-    CalibrationRunOptions run_options;
-    run_options.analysis = analysis;
-    run_options.solver = o.settings.solver_options;
-    run_options.reanalyze_at_estimate = o.settings.reanalyze;
-    o.run = runCalibration(o.model, o.data, candidates, run_options);
+  const CalibrationRunOptions run_options = runOptionsOf(s);
+  if (run_options.selection == ParameterSelection::kCrossValidation) {
+    run = runCalibration(o.model, data, candidates, run_options, start);
+    if (s.solver != "kincal" && run.selection && run.selection->ok) {
+      run.result = solveWith(s, o.model, data, run.analysis.identifiable);
+    }
+  } else if (s.solver == "kincal") {
+    run = runCalibration(o.model, data, candidates, run_options, start);
   } else {
-#ifdef KINCAL_HAVE_CERES
-    result = calibrateWithCeres(o.model, o.data, o.run.analysis.identifiable, o.settings.solver_options);
-#endif
+    analyzeAtStart();
+    run.result = solveWith(s, o.model, data, run.analysis.identifiable);
   }
-  const int equations = residualRows(o.data);
-  if (equations < 2 * static_cast<int>(o.run.analysis.identifiable.size())) {
-    o.warnings.push_back(fmt::format(
+  const int equations = residualRows(data);
+  if (equations < 2 * static_cast<int>(run.analysis.identifiable.size())) {
+    addWarning(o, fmt::format(
         "only {} equations for {} parameters: the fit will follow the noise; the paper "
         "recommends 2 to 3 times as many equations as parameters",
-        equations, o.run.analysis.identifiable.size()));
+        equations, run.analysis.identifiable.size()));
+  }
+  return run;
+}
+
+/// `data` with the orientations of `measured` turned into the position frame by
+/// R_instrument_world; the sigmas of `data` are kept.
+MeasurementSet reoriented(const MeasurementSet& data, const MeasurementSet& measured,
+                          const Eigen::Matrix3d& R_instrument_world) {
+  MeasurementSet out = data;
+  const MeasurementSet turned = inPositionFrame(measured, R_instrument_world);
+  for (size_t i = 0; i < out.measurements.size(); ++i) {
+    out.measurements[i].R_world_tcp = turned.measurements[i].R_world_tcp;
+  }
+  return out;
+}
+
+/// Alternates the instrument's orientation frame (closed form, given the fit) with the fit.
+void refineOrientationFrame(CalibrationOutcome& o, const MeasurementSet& measured,
+                            const std::vector<int>& candidates) {
+  FrameEstimate& frames = *o.frames;
+  for (int round = 0; round < 8 && o.run.result.usable(); ++round) {
+    const Eigen::Matrix3d R = refineInstrumentRotation(o.model, o.run.result.error, measured);
+    const double change = Eigen::AngleAxisd(R * frames.R_instrument_world.transpose()).angle();
+    frames.R_instrument_world = R;
+    o.data = reoriented(o.data, measured, R);
+    if (change < 1e-9) break;
+    o.run = solveProblem(o, o.data, candidates);
   }
 }
 
-void crossValidateOutcome(CalibrationOutcome& o, const std::vector<int>& candidates) {
-  const std::optional<CrossValidationOptions> cv =
-      crossValidationFrom(o.settings.cross_validate, o.data.size());
+/// What was tried, for the message of a poor fit.
+std::string triedSummary(const std::optional<FrameEstimate>& frames, const CalibrationResult& fit) {
+  std::string tried;
+  if (frames) {
+    tried += fmt::format("closed-form registration of the world frame and the targets (position "
+                         "rms {:.4g} -> {:.4g} mm)",
+                         frames->initial.rms_mm, frames->final.rms_mm);
+    if (frames->orientation_rms_deg_tool_only > 0.0) {
+      tried += fmt::format(", of the tool rotation{} (orientation rms {:.4g} deg)",
+                           frames->orientation_frame_estimated
+                               ? " and of the instrument's orientation frame"
+                               : "",
+                           frames->orientation_rms_deg);
+    }
+    tried += "; ";
+  }
+  tried += fmt::format("Levenberg-Marquardt over {} parameters ({} after {} iterations)",
+                       fit.parameters.size(), statusName(fit.status), fit.iterations);
+  return tried;
+}
+
+/// The fit-quality check: a poor fit is diagnosed, then refused unless accepted. True when the
+/// run must stop.
+bool checkFitQuality(CalibrationOutcome& o, const MeasurementSet& measured) {
+  const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(o.model));
+  o.fit_quality =
+      assessFitQuality(o.model, o.run.result.usable() ? o.run.result.error : start, o.data);
+  if (!o.run.result.usable() || !o.fit_quality.poor) return false;
+  DiagnosisOptions options;
+  options.estimate_tool = o.settings.register_frames != "world";
+  o.diagnosis = diagnoseSetUp(o.input_model, measured, options);
+  o.poor_fit_message = fmt::format(
+      "the fit does not explain the measurements: {}. Tried: {}. A set-up mistake is likely (a "
+      "frame, a unit, an orientation convention, a joint's sign or zero); `kincal diagnose` "
+      "tests the usual ones",
+      o.fit_quality.message, triedSummary(o.frames, o.run.result));
+  if (o.settings.accept_poor_fit) {
+    addWarning(o, o.poor_fit_message + "; the model is kept as asked (accept_poor_fit)");
+    return false;
+  }
+  o.poor_fit_refused = true;
+  return true;
+}
+
+/// Weights from the residuals (variance components) for the sigmas the data does not state; the
+/// problem is solved again with them, from the nominal start.
+void estimateWeights(CalibrationOutcome& o, const std::vector<int>& candidates) {
+  if (!o.run.result.usable() || o.settings.weights != "auto") return;
+  VarianceComponentResult w =
+      estimateVarianceComponents(o.model, o.data, o.run.analysis.identifiable,
+                                 o.settings.solver_options, {}, o.run.result.error);
+  if (!w.anyEstimated() || !w.converged) return;
+  o.data = w.data;
+  o.run = solveProblem(o, o.data, candidates);
+  o.weights = std::move(w);
+}
+
+/// Exact leave-one-configuration-out refits of the chosen, the paper's and the largest
+/// candidate, when there are few enough configurations for it to be quick.
+void addExactPoints(CalibrationOutcome& o) {
+  constexpr int kMaxConfigurationsForExactPoints = 200;
+  if (!o.run.selection) return;
+  ModelSelection& selection = *o.run.selection;
+  if (selection.group_count > kMaxConfigurationsForExactPoints || !selection.ok) return;
+  const CalibrationRunOptions run_options = runOptionsOf(o.settings);
+  ModelSelectionOptions options;
+  options.analysis = run_options.analysis;
+  options.solver = run_options.solver;
+  options.redundancy_condition = run_options.redundancy_condition;
+  addExactLeaveOneOut(o.model, o.data, options, {0, selection.chosen, selection.paper},
+                      &selection);
+}
+
+void crossValidateOutcome(CalibrationOutcome& o, const std::vector<int>& candidates,
+                          const std::optional<CrossValidationOptions>& cv,
+                          const MeasurementSet& data_given_weights) {
   if (!cv || o.settings.solver != "kincal") return;
   const IdentifiabilityOptions analysis = analysisOptions(o.settings);
   const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(o.model));
@@ -224,16 +387,20 @@ void crossValidateOutcome(CalibrationOutcome& o, const std::vector<int>& candida
   nominal.ok = true;
   nominal.model = o.model;
   nominal.error = start;
-  o.cross_validation = crossValidate(
-      o.data, *cv,
-      makeCalibrationFit(o.model, candidates, analysis, o.settings.solver_options, start), {},
-      nominal);
+  // With select "cv" the choice is made again inside every fold (nested cross-validation).
+  const FitFunction calibrated_fit =
+      makeCalibrationRunFit(o.model, candidates, runOptionsOf(o.settings), start);
+  o.cross_validation = crossValidate(o.data, *cv, calibrated_fit, {}, nominal);
   const std::vector<int> frames = frameParameters(o.model, candidates);
   if (!frames.empty()) {
     o.cross_validation_frames_only = crossValidate(
         o.data, *cv,
         makeCalibrationFit(o.model, frames, analysis, o.settings.solver_options, start), {},
         nominal);
+  }
+  if (o.weights) {
+    o.cross_validation_given_weights =
+        crossValidate(data_given_weights, *cv, calibrated_fit, {}, nominal);
   }
 }
 
@@ -253,6 +420,11 @@ void CalibrateSettings::validate() const {
   analysis.validate();
   parseRobustLoss(robust);
   solver_options.validate();
+  selectionFrom(select);
+  orientationFrameMode(orientation_frame);
+  if (weights != "auto" && weights != "stated") {
+    throw InputError("weights '" + weights + "' not understood; expected auto or stated");
+  }
 #ifdef KINCAL_HAVE_CERES
   if (solver != "kincal" && solver != "ceres") {
     throw InputError("solver '" + solver + "' not understood; expected kincal or ceres");
@@ -266,16 +438,18 @@ void CalibrateSettings::validate() const {
 }
 
 bool CalibrationOutcome::usable() const {
-  return (!frames || frames->usable()) && run.result.usable();
+  return (!frames || frames->usable()) && run.result.usable() && !poor_fit_refused;
 }
 
 std::string CalibrationOutcome::status() const {
   if (frames && !frames->usable()) return "frames: " + frameStatusName(frames->status);
+  if (poor_fit_refused) return "poor fit";
   return statusName(run.result.status);
 }
 
 std::string CalibrationOutcome::message() const {
   if (frames && !frames->usable()) return "the frames could not be found: " + frames->message;
+  if (poor_fit_refused) return poor_fit_message;
   return run.result.message;
 }
 
@@ -308,6 +482,12 @@ const std::vector<SuspiciousMeasurement>& CalibrationOutcome::suspicious() const
 }
 
 nlohmann::json CalibrationOutcome::report() const {
+  if (poor_fit_refused) {
+    return {{"command", "calibrate"}, {"model", model.name}, {"data", data.source},
+            {"status", "poor fit"}, {"fit_quality", toJson(fit_quality)},
+            {"diagnosis", toJson(*diagnosis)}, {"calibration", toJson(run.result, model)},
+            {"frames", frames ? toJson(*frames, model) : nlohmann::json()}};
+  }
   nlohmann::json report;
   report["command"] = "calibrate";
   report["model"] = model.name;
@@ -320,7 +500,13 @@ nlohmann::json CalibrationOutcome::report() const {
   if (frames) report["frames"] = toJson(*frames, model);
   if (frames && !frames->usable()) return report;
   report["identifiability"] = toJson(run.analysis);
+  report["parameter_selection"] = parameterSelectionName(selectionFrom(settings.select));
+  if (run.selection) report["selection"] = toJson(*run.selection, model);
   report["calibration"] = toJson(run.result, model);
+  report["fit_quality"] = toJson(fit_quality);
+  report["start_quality"] = toJson(start_quality);
+  if (weights) report["weights"] = toJson(*weights);
+  if (diagnosis) report["diagnosis"] = toJson(*diagnosis);
   if (!run.result.usable()) return report;
   report["fitted"] = accuracyJson(before(), after());
   report["uncertainty"] = toJson(uncertainty());
@@ -331,7 +517,13 @@ nlohmann::json CalibrationOutcome::report() const {
                                         measurementErrors(model, run.result.error, *settings.validation));
     report["validation"]["data"] = settings.validation->source;
   }
-  if (cross_validation) report["cross_validation"] = toJson(*cross_validation);
+  if (cross_validation_given_weights) {
+    report["cross_validation_given_weights"] = toJson(*cross_validation_given_weights);
+  }
+  if (cross_validation) {
+    report["cross_validation"] = toJson(*cross_validation);
+    report["cross_validation"]["nested_selection"] = run.selection.has_value();
+  }
   if (cross_validation_frames_only) {
     report["cross_validation_frames_only"] = toJson(*cross_validation_frames_only);
   }
@@ -348,17 +540,26 @@ CalibrationOutcome runCalibratePipeline(const KinematicModel& model, const Measu
   o.settings = settings;
   o.settings.solver_options.loss = parseRobustLoss(settings.robust);
   parseColumnScaling(settings.scaling, &o.settings.solver_options.scaling);
-  crossValidationFrom(settings.cross_validate, data.size());  // refuse a bad setting up front
-  if (!placeFrames(o)) return o;
+  const std::optional<CrossValidationOptions> cv =
+      crossValidationFrom(settings.cross_validate, groupCount(configurationGroups(data)));
+  if (!placeFrames(o, data)) return o;
+  const Eigen::VectorXd start = Eigen::VectorXd::Zero(parameterCount(o.model));
+  o.start_quality = assessFitQuality(o.model, start, o.data);
   const std::vector<int> candidates = candidatesOf(o);
-  solve(o, candidates);
+  // Every solve starts from the nominal geometry (after the closed-form frames), also when the
+  // weights or the instrument frame changed (see solveFrom in the program).
+  o.run = solveProblem(o, o.data, candidates);
+  if (o.frames && o.frames->orientation_frame_estimated) refineOrientationFrame(o, data, candidates);
+  if (checkFitQuality(o, data)) return o;
+  const MeasurementSet data_given_weights = o.data;
+  estimateWeights(o, candidates);
+  addExactPoints(o);
   if (!o.run.result.usable()) return o;
   if (o.run.result.status == SolverStatus::kIterationLimit) {
-    o.warnings.push_back(
-        "the solver stopped at its iteration limit before converging; the model is the best "
-        "found so far");
+    addWarning(o, "the solver stopped at its iteration limit before converging; the model is "
+                  "the best found so far");
   }
-  crossValidateOutcome(o, candidates);
+  crossValidateOutcome(o, candidates, cv, data_given_weights);
   return o;
 }
 

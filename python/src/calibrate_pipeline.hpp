@@ -7,11 +7,14 @@
 //   if (outcome.usable()) writeModelYaml(outcome.calibrated(), "calibrated.yaml");
 //   nlohmann::json report = outcome.report();  // the program's --json, without file names
 //
-// The steps are the program's (apps/kincal/command_calibrate.cpp): the frames in closed form when
-// the nominal model is far off (or when asked), the tool rotation for 6-D data, the candidate
+// The steps mirror the program's (apps/kincal/command_calibrate.cpp, which interleaves them with
+// its printing): the frames in closed form when the nominal model is far off (or when asked),
+// the tool rotation and the instrument's orientation frame for 6-D data, the candidate
 // parameters (model defaults, free, fix, only), the refusal of fewer equations than candidates,
-// runCalibration (or the Ceres solver), then accuracy, uncertainty, suspicious measurements,
-// validation and cross-validation. The accuracy, uncertainty and suspicious measurements are
+// runCalibration with the parameter-set selection (or the Ceres solver), the refinement of the
+// orientation frame, the fit-quality check (a poor fit is refused, with a set-up diagnosis,
+// unless accepted), the weights from the residuals (every re-solve from the nominal start), then
+// accuracy, uncertainty, suspicious measurements, validation and (nested) cross-validation. The accuracy, uncertainty and suspicious measurements are
 // computed when first asked for, so that a calibration costs what the library's does.
 #pragma once
 
@@ -25,7 +28,10 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/identify/frame_registration.hpp"
+#include "kincal/identify/setup_diagnosis.hpp"
 #include "kincal/identify/uncertainty.hpp"
+#include "kincal/identify/variance_components.hpp"
+#include "kincal/measure/fit_quality.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/measure/suspicious_measurements.hpp"
 
@@ -44,6 +50,10 @@ struct CalibrateSettings {
   SolverOptions solver_options;          ///< mu0, lambda, max_iterations
   std::vector<std::string> free, fix, only;  ///< parameter names
   std::optional<MeasurementSet> validation;  ///< poses not used for fitting
+  std::string select = "cv";             ///< parameter-set selection: cv or paper
+  std::string weights = "auto";          ///< auto (estimate unstated sigmas) or stated
+  std::string orientation_frame = "auto";  ///< instrument orientation frame: auto, none, estimate
+  bool accept_poor_fit = false;          ///< keep a fit that does not explain the data
 
   /// Throws InputError naming the setting that cannot work.
   void validate() const;
@@ -59,10 +69,19 @@ struct CalibrationOutcome {
   CalibrationRun run;
   std::vector<std::string> warnings;  ///< what the program prints as "warning:"
   std::optional<CrossValidationResult> cross_validation, cross_validation_frames_only;
+  /// Held-out errors with the stated (or default) sigmas, when the weights were estimated.
+  std::optional<CrossValidationResult> cross_validation_given_weights;
+  FitQuality start_quality;  ///< residuals at the start (after the closed-form frames)
+  FitQuality fit_quality;    ///< residuals of the fit against the sigmas
+  std::optional<SetUpDiagnosis> diagnosis;        ///< run when the fit is poor
+  std::optional<VarianceComponentResult> weights;  ///< the sigmas estimated from the residuals
+  bool poor_fit_refused = false;  ///< the fit is poor and accept_poor_fit was not set
+  std::string poor_fit_message;   ///< what the program says of a poor fit
 
   /// True when the frames (if estimated) and the solver's result may be used.
   bool usable() const;
-  /// The solver's status name, or "frames: <status>" when the frames could not be found.
+  /// The solver's status name, "poor fit" when a poor fit was refused, or "frames: <status>"
+  /// when the frames could not be found.
   std::string status() const;
   std::string message() const;
   /// The calibrated model (name "<model>-calibrated").
