@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import kincal
-from conftest import UR10E, UR10E_CLI_CSV
+from conftest import REPO, UR10E, UR10E_CLI_CSV, UR10E_RENAME
 
 
 def test_jacobian_matches_finite_differences(paper_model):
@@ -102,6 +102,75 @@ def test_paper_calibration_equals_the_program(paper_model, cli, tmp_path, json_c
     json_close(r.to_dict(), theirs, rel=1e-9, abs_=1e-9)
     assert "base.rz" not in r.parameters
     assert [h.iteration for h in r.history] == list(range(len(r.history)))
+
+
+def test_paper_selection_equals_the_program(paper_model, cli, tmp_path, json_close):
+    csv = tmp_path / "m.csv"
+    cli("simulate", "--model", "irb140-paper", "--poses", "30", "--seed", "4", "-o", csv)
+    data = kincal.read_measurements(str(csv), paper_model)
+    _, theirs = cli("calibrate", "--model", "irb140-paper", "--data", csv, "-o",
+                    tmp_path / "c.yaml", "--no-report", "--json", tmp_path / "c.json",
+                    "--select", "paper", json_path=tmp_path / "c.json")
+    r = kincal.calibrate(paper_model, data, select="paper")
+    json_close(r.to_dict(), theirs, rel=1e-9, abs_=1e-9)
+    assert r.to_dict()["parameter_selection"] == "paper" and r.selection is None
+    assert r.cross_validation.nested_selection is False
+    # The paper's rule keeps what the condition number allows: the set of the analysis.
+    assert r.parameters == theirs["identifiability"]["identifiable"]
+    # The default chooses by cross-validation and carries its curve.
+    cv = kincal.calibrate(paper_model, data)
+    assert cv.to_dict()["parameter_selection"] == "cv"
+    assert cv.selection is not None and cv.cross_validation.nested_selection is True
+    with pytest.raises(kincal.InputError, match="select 'aic' not understood"):
+        kincal.calibrate(paper_model, data, select="aic")
+
+
+def test_weights_from_the_data_equal_the_program(ur10e_model, cli, tmp_path, json_close):
+    # Without stated sigmas the program estimates them from the residuals (variance components).
+    csv = str(UR10E / "calibration.csv")
+    unstated = [a for a in UR10E_CLI_CSV[:6]]  # rename and units, no sigmas
+    _, theirs = cli("calibrate", "--model", UR10E / "robot.urdf", "--urdf-base", "base_link",
+                    "--urdf-tip", "wrist_3_link", "--data", csv, *unstated,
+                    "--cross-validate", "none", "-o", tmp_path / "c.yaml", "--no-report",
+                    "--json", tmp_path / "c.json", json_path=tmp_path / "c.json")
+    data = kincal.read_measurements(csv, ur10e_model, rename=UR10E_RENAME, length_unit="m",
+                                    angle_unit="rad")
+    r = kincal.calibrate(ur10e_model, data, cross_validate="none")
+    json_close(r.to_dict(), theirs, rel=1e-9, abs_=1e-9)
+    assert r.weights is not None and "weights" in theirs
+    estimated = [c for c in r.weights.components if c.estimated]
+    assert estimated and all(c.sigma > 0 and c.standard_error > 0 for c in estimated)
+    # weights="stated" keeps the default sigmas: nothing is estimated, another fit.
+    kept = kincal.calibrate(ur10e_model, data, cross_validate="none", weights="stated")
+    assert kept.weights is None and "weights" not in kept.to_dict()
+    assert not np.array_equal(kept.errors, r.errors)
+
+
+def test_a_poor_fit_is_a_status_with_its_diagnosis(cli, tmp_path, json_close):
+    # Joint j2 of this file turns the other way: no geometry explains it.
+    csv = REPO / "tests" / "data" / "bad" / "setup" / "flipped_joint.csv"
+    ur5 = kincal.load_model("ur5")
+    data = kincal.read_measurements(str(csv), ur5)
+    done, theirs = cli("calibrate", "--model", "ur5", "--data", csv, "-o", tmp_path / "c.yaml",
+                       "--no-report", "--json", tmp_path / "c.json",
+                       json_path=tmp_path / "c.json", check=False)
+    assert done.returncode == 3
+    r = kincal.calibrate(ur5, data)
+    assert r.status == "poor fit" and not r.usable
+    assert "does not explain the measurements" in r.message
+    assert r.fit_quality.poor and r.fit_quality.position_robust_ratio > 20
+    assert r.diagnosis.mistake_found
+    assert r.diagnosis.ranked[0].id == "flip:j2" and r.diagnosis.ranked[0].fix == "--flip-joints j2"
+    json_close(r.to_dict(), theirs, rel=1e-9, abs_=1e-9)
+    # Accepted, the fit is kept with a warning, and equals the program's --accept-poor-fit.
+    _, accepted = cli("calibrate", "--model", "ur5", "--data", csv, "-o", tmp_path / "a.yaml",
+                      "--no-report", "--json", tmp_path / "a.json", "--accept-poor-fit",
+                      json_path=tmp_path / "a.json")
+    with pytest.warns(UserWarning, match="accept_poor_fit"):
+        kept = kincal.calibrate(ur5, data, accept_poor_fit=True)
+    assert kept.usable and kept.status == accepted["calibration"]["status"]
+    assert kept.diagnosis.ranked[0].id == "flip:j2"
+    json_close(kept.to_dict(), accepted, rel=1e-9, abs_=1e-9)
 
 
 def test_numerical_failure_is_a_status(paper_model):
