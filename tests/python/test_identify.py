@@ -38,6 +38,10 @@ def test_analyze_equals_the_program(paper_model, cli, tmp_path, json_close):
     assert ours.identifiable == theirs["identifiability"]["identifiable"]
     assert ours.singular_values.dtype == np.float64
     assert ours.identifiability.elimination_steps[0].explanation
+    # The selection curve of the measured poses, as the program prints it.
+    chosen = ours.selection.candidates[ours.selection.chosen]
+    assert chosen.parameter_count == len(chosen.parameters) > 0
+    assert "parameter set chosen by cross-validation" in ours.selection_text
     # From the joint values alone, the same analysis.
     json_close(kincal.analyze(paper_model, data.q).identifiability.to_dict(),
                theirs["identifiability"])
@@ -191,6 +195,12 @@ def test_calibrate_options_are_checked(paper_model):
         kincal.calibrate(paper_model, data, cross_validate="kfold:x")
     with pytest.raises(kincal.InputError, match="fix: model 'irb140-paper' has no parameter 'j7.a'"):
         kincal.calibrate(paper_model, data, fix=["j7.a"])
+    with pytest.raises(kincal.InputError, match="weights 'given' not understood; expected auto"):
+        kincal.calibrate(paper_model, data, weights="given")
+    with pytest.raises(kincal.InputError, match="orientation_frame 'x' not understood"):
+        kincal.calibrate(paper_model, data, orientation_frame="x")
+    with pytest.raises(TypeError, match="option 'accept_poor_fit' has the wrong type"):
+        kincal.calibrate(paper_model, data, accept_poor_fit="yes")
     with pytest.raises(kincal.InputError):
         kincal.calibrate(paper_model, data, lambda_=0.5)
     with pytest.raises(TypeError, match="unexpected option 'lamda'"):
