@@ -132,7 +132,7 @@ def test_paper_selection_equals_the_program(paper_model, cli, tmp_path, json_clo
 def test_weights_from_the_data_equal_the_program(ur10e_model, cli, tmp_path, json_close):
     # Without stated sigmas the program estimates them from the residuals (variance components).
     csv = str(UR10E / "calibration.csv")
-    unstated = [a for a in UR10E_CLI_CSV[:6]]  # rename and units, no sigmas
+    unstated = UR10E_CLI_CSV[:6]  # rename and units, no sigmas
     _, theirs = cli("calibrate", "--model", UR10E / "robot.urdf", "--urdf-base", "base_link",
                     "--urdf-tip", "wrist_3_link", "--data", csv, *unstated,
                     "--cross-validate", "none", "-o", tmp_path / "c.yaml", "--no-report",
