@@ -106,6 +106,7 @@ add_library(kincal
   src/identify/cross_validation.cpp
   src/identify/model_selection.cpp
   src/identify/frame_registration.cpp
+  src/campaign/selection_comparison.cpp
   src/campaign/study.cpp
   src/io/atomic_file.cpp
   src/io/model_yaml.cpp

@@ -32,6 +32,7 @@ kincal_add_test(deploy compensation_test)
 kincal_add_test(identify uncertainty_test)
 kincal_add_test(identify cross_validation_test)
 kincal_add_test(identify model_selection_test)
+kincal_add_test(identify map_calibration_test)
 kincal_add_test(identify frame_registration_test)
 kincal_add_test(identify orientation_frame_test)
 kincal_add_test(identify variance_components_test)
@@ -69,6 +70,7 @@ kincal_add_test(cli cli_calibrate_test)
 kincal_add_test(cli cli_constraints_test)
 kincal_add_test(cli bad_input_corpus_test)
 kincal_add_test(campaign study_test)
+kincal_add_test(campaign selection_comparison_test)
 
 # The stage check (cmake/check_stages.cmake): passes on the tree, fails on a tree with a
 # deliberate upward include.

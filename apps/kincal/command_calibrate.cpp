@@ -162,7 +162,7 @@ nlohmann::json accuracyJson(const MeasurementErrors& before, const MeasurementEr
 ParameterSelection selectionFrom(const std::string& text) {
   ParameterSelection selection = ParameterSelection::kCrossValidation;
   if (!parseParameterSelection(text, &selection)) {
-    throw InputError("--select '" + text + "' not understood; expected cv or paper");
+    throw InputError("--select '" + text + "' not understood; expected cv, paper or prior");
   }
   return selection;
 }

@@ -38,6 +38,7 @@ struct StudyCliOptions {
   int planning_trials = StudyPlanningOptions().trials;
   std::vector<int> planning_pose_counts = StudyPlanningOptions().pose_counts;
   int planning_candidates = StudyPlanningOptions().candidates;
+  int selection_trials = SelectionComparisonOptions().trials;
 };
 
 void makeFolder(const std::string& path) {
@@ -90,6 +91,11 @@ int runStudyCommand(const StudyCliOptions& o) {
     options.planning.pose_counts = o.planning_pose_counts;
     options.planning.candidates = o.planning_candidates;
   }
+  if (o.selection_trials < 0) {
+    throw InputError("--selection-trials must not be negative (got " +
+                     std::to_string(o.selection_trials) + ")");
+  }
+  options.selection_comparison.trials = o.selection_trials;
   options.validate();
   // Without gnuplot the figures cannot be drawn: say so before the work, not after it.
   if (!o.no_figures) {
@@ -212,6 +218,10 @@ CommandRunner addStudyCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--planning-candidates", o->planning_candidates,
                   "Candidate pool the planner chooses from in Fig. 6")
+      ->capture_default_str();
+  sub->add_option("--selection-trials", o->selection_trials,
+                  "True robots (errors on every parameter) on which the choices of the parameter "
+                  "set paper, cv and prior are compared; 0: no comparison")
       ->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress bar");
   return [o] { return runStudyCommand(*o); };

@@ -55,6 +55,7 @@
 #include "kincal/campaign/constraint_simulation.hpp"
 #include "kincal/campaign/monte_carlo.hpp"
 #include "kincal/campaign/planning_comparison.hpp"
+#include "kincal/campaign/selection_comparison.hpp"
 #include "kincal/campaign/pose_planning.hpp"
 #include "kincal/campaign/simulation.hpp"
 #include "kincal/campaign/socket_planning.hpp"

@@ -261,6 +261,14 @@ PlanningComparisonOptions planningComparisonOptions(const StudyOptions& o) {
   return c;
 }
 
+SelectionComparisonOptions selectionComparisonOptions(const StudyOptions& o) {
+  SelectionComparisonOptions c = o.selection_comparison;
+  c.seed = o.seed;
+  c.analysis = o.identifiability;
+  c.solver = o.solver;
+  return c;
+}
+
 void StudyOptions::validate() const {
   if (poses < 1)
     throw InputError("study: poses must be at least 1 (got " + std::to_string(poses) + ")");
@@ -295,6 +303,7 @@ void StudyOptions::validate() const {
   }
   identifiability.validate();
   solver.validate();
+  selection_comparison.validate();
   if (planning.run) {
     for (size_t i = 1; i < planning.pose_counts.size(); ++i) {
       if (!(planning.pose_counts[i] > planning.pose_counts[i - 1])) {
@@ -367,6 +376,9 @@ StudyResult runStudy(const KinematicModel& model, const StudyOptions& options,
     if (planning_progress) planning_progress(0, options.planning.trials);
     r.planning = comparePlannedWithRandom(model, planningComparisonOptions(options),
                                           planning_progress);
+  }
+  if (options.selection_comparison.trials > 0) {
+    r.selection_comparison = compareSelections(model, selectionComparisonOptions(options));
   }
   return r;
 }
@@ -547,6 +559,14 @@ nlohmann::json toJson(const StudyResult& r, const KinematicModel& model) {
   } else {
     report["planning"] = nullptr;
   }
+  if (r.selection_comparison) {
+    report["selection_comparison"] = toJson(*r.selection_comparison);
+    report["selection_comparison"]["note"] =
+        "each trial draws a true robot with errors on every parameter, its poses, noise and "
+        "validation poses, and calibrates once with each selection of the parameter set "
+        "(single stage at the nominal geometry); statistics over usable trials, std the "
+        "population standard deviation";
+  }
   return report;
 }
 
@@ -666,6 +686,7 @@ std::string summaryText(const StudyResult& r, const KinematicModel& model) {
           << " mm against " << fixed(reference->random_mean_mm, 3) << " mm)\n";
     }
   }
+  if (r.selection_comparison) out << "\n" << selectionComparisonText(*r.selection_comparison);
   return out.str();
 }
 

@@ -1,6 +1,7 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "kincal/input_error.hpp"
@@ -114,10 +115,48 @@ CalibrationRun runSelection(const KinematicModel& model, const MeasurementSet& d
   return run;
 }
 
+// The maximum-a-posteriori fit: the exact redundancies removed (the elimination loop run to
+// the redundancy threshold), every other candidate fitted with the prior.
+CalibrationRun runPrior(const KinematicModel& model, const MeasurementSet& data,
+                        const std::vector<int>& candidates, const CalibrationRunOptions& options,
+                        const Eigen::VectorXd& start) {
+  IdentifiabilityOptions analysis = options.analysis;
+  analysis.condition_threshold = options.redundancy_condition;
+  SolverOptions solver = solverFor(options, options.redundancy_condition);
+  solver.prior_sigma =
+      priorSigmas(model, options.prior_length_sigma_mm, options.prior_angle_sigma_rad);
+  CalibrationRun run;
+  run.nominal_analysis =
+      analyzeIdentifiability(model, weightedJacobian(model, data, start), candidates, analysis);
+  run.analysis = run.nominal_analysis;
+  run.result = calibrate(model, data, run.analysis.identifiable, solver, start);
+  run.result.message += " (maximum a posteriori, Gaussian prior on every parameter)";
+  return run;
+}
+
 }  // namespace
 
+Eigen::VectorXd priorSigmas(const KinematicModel& model, double length_sigma_mm,
+                            double angle_sigma_rad) {
+  Eigen::VectorXd sigma(parameterCount(model));
+  for (size_t k = 0; k < model.chain.size(); ++k) {
+    const ElementaryTransform& t = model.chain[k];
+    sigma[static_cast<Eigen::Index>(k)] =
+        t.prior_sigma > 0.0 ? t.prior_sigma : (t.isRotation() ? angle_sigma_rad : length_sigma_mm);
+  }
+  return sigma;
+}
+
 std::string parameterSelectionName(ParameterSelection selection) {
-  return selection == ParameterSelection::kPaper ? "paper" : "cv";
+  switch (selection) {
+    case ParameterSelection::kPaper:
+      return "paper";
+    case ParameterSelection::kCrossValidation:
+      return "cv";
+    case ParameterSelection::kPrior:
+      return "prior";
+  }
+  return "?";
 }
 
 bool parseParameterSelection(const std::string& text, ParameterSelection* out) {
@@ -125,6 +164,8 @@ bool parseParameterSelection(const std::string& text, ParameterSelection* out) {
     *out = ParameterSelection::kPaper;
   } else if (text == "cv") {
     *out = ParameterSelection::kCrossValidation;
+  } else if (text == "prior") {
+    *out = ParameterSelection::kPrior;
   } else {
     return false;
   }
@@ -137,6 +178,10 @@ void CalibrationRunOptions::validate() const {
   if (!(redundancy_condition > 1.0)) {
     throw InputError("the redundancy condition number must be above 1");
   }
+  if (!(prior_length_sigma_mm > 0.0 && std::isfinite(prior_length_sigma_mm) &&
+        prior_angle_sigma_rad > 0.0 && std::isfinite(prior_angle_sigma_rad))) {
+    throw InputError("the prior's standard deviations must be positive and finite");
+  }
 }
 
 CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet& data,
@@ -148,6 +193,9 @@ CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet&
       initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
   if (options.selection == ParameterSelection::kCrossValidation) {
     return runSelection(model, data, candidates, options, start);
+  }
+  if (options.selection == ParameterSelection::kPrior) {
+    return runPrior(model, data, candidates, options, start);
   }
   return runPaperRule(model, data, candidates, options, start);
 }

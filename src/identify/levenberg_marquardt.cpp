@@ -188,6 +188,23 @@ std::string describeRankDeficiency(const Eigen::MatrixXd& JtJ_lower,
   return message.str();
 }
 
+// The prior's rows x_k / sigma_k (target 0), added to the normal equations of the free
+// parameters at `error`: diag(1 / sigma^2) to J^T W J and -x / sigma^2 to J^T W b. Returns
+// their cost sum (x_k / sigma_k)^2. Allocates nothing.
+double addPrior(const Eigen::VectorXd& prior_sigma, const std::vector<int>& parameters,
+                const Eigen::VectorXd& error, Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtb) {
+  double cost = 0.0;
+  for (size_t c = 0; c < parameters.size(); ++c) {
+    const Eigen::Index i = static_cast<Eigen::Index>(c);
+    const double inverse_variance = 1.0 / (prior_sigma[parameters[c]] * prior_sigma[parameters[c]]);
+    const double x = error[parameters[c]];
+    JtJ(i, i) += inverse_variance;
+    Jtb[i] -= x * inverse_variance;
+    cost += x * x * inverse_variance;
+  }
+  return cost;
+}
+
 // A cost below this per residual row (an RMS of 1e-9 sigma: a nanometre for sigma = 1 mm) is
 // rounding: the model fits the data exactly.
 constexpr double kRoundingCostPerRow = 1e-18;
@@ -216,6 +233,12 @@ void SolverOptions::validate() const {
   }
   if (!(max_mu > mu0)) throw InputError("solver: max_mu must exceed mu0");
   if (!(max_condition > 1.0)) throw InputError("solver: max_condition must exceed 1");
+  for (Eigen::Index k = 0; k < prior_sigma.size(); ++k) {
+    if (!(prior_sigma[k] > 0.0) || !std::isfinite(prior_sigma[k])) {
+      throw InputError("solver: the prior's standard deviation of parameter " +
+                       std::to_string(k) + " must be positive and finite");
+    }
+  }
 }
 
 std::string statusName(SolverStatus status) {
@@ -259,6 +282,12 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
     return result;
   }
   const int n = parameterCount(model);
+  const bool prior = options.prior_sigma.size() > 0;
+  if (prior && options.prior_sigma.size() != n) {
+    throw InputError("calibrate: the prior has " + std::to_string(options.prior_sigma.size()) +
+                     " standard deviations, the model " + std::to_string(n) + " parameters");
+  }
+  if (prior) result.prior_sigma = options.prior_sigma;
 
   // Every buffer of the iterations is allocated here: the loop below allocates nothing.
   const int poses = data.size();
@@ -274,6 +303,7 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
 
   equations.setError(result.error);
   double cost = equations.normalEquations(JtJ, Jtb, norms.data(), weighted.data());
+  if (prior) cost += addPrior(options.prior_sigma, parameters, result.error, JtJ, Jtb);
   if (!std::isfinite(cost) || !JtJ.allFinite() || !Jtb.allFinite()) {
     detail::refuseProblem(detail::kNonFiniteStart, &result);
     return result;
@@ -335,6 +365,9 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
       equations.setError(trial_error);
       trial_cost = equations.normalEquations(trial_JtJ, trial_Jtb, trial_norms.data(),
                                              trial_weighted.data());
+      if (prior) {
+        trial_cost += addPrior(options.prior_sigma, parameters, trial_error, trial_JtJ, trial_Jtb);
+      }
     }
     result.iterations = iteration;
     if (!std::isfinite(trial_cost) || !step_finite) {

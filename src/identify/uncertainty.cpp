@@ -160,7 +160,8 @@ ParameterUncertainty estimateUncertainty(const KinematicModel& model, const Meas
                        " joint values, the model " + std::to_string(jointCount(model)) + " joints");
     }
   }
-  if (u.degrees_of_freedom < 0) {
+  const bool prior = result.prior_sigma.size() == n;
+  if (u.degrees_of_freedom < 0 && !prior) {
     u.status = UncertaintyStatus::kInvalidProblem;
     u.message = "fewer equations (" + std::to_string(u.equations) + ") than parameters (" +
                 std::to_string(p) + ")";
@@ -179,6 +180,10 @@ ParameterUncertainty estimateUncertainty(const KinematicModel& model, const Meas
     return u;
   }
   u.residual_sum_squares_mm2 = b.squaredNorm();
+  if (prior && u.degrees_of_freedom <= 0) {
+    // The prior's rows determine what the measurements do not: every measured row counts.
+    u.degrees_of_freedom = u.equations;
+  }
   if (u.degrees_of_freedom > 0) {
     u.sigma_from_residuals_mm = std::sqrt(u.residual_sum_squares_mm2 / u.degrees_of_freedom);
   }
@@ -194,6 +199,24 @@ ParameterUncertainty estimateUncertainty(const KinematicModel& model, const Meas
     u.sigma_mm = u.sigma_from_residuals_mm;
   }
 
+  double noise_mm = u.sigma_mm;  // the factor of (J^T J)^-1
+  if (prior) {
+    // The posterior: the measured rows in units of sigma, then the prior's rows 1 / sigma_k, so
+    // that J^T J below is J^T W J / sigma^2 + P and the covariance (J^T W J / sigma^2 + P)^-1.
+    if (!(u.sigma_mm > 0.0)) {
+      u.status = UncertaintyStatus::kInvalidProblem;
+      u.message = "the residuals are zero: a posterior needs the noise; give the instrument sigma";
+      return u;
+    }
+    Eigen::MatrixXd augmented = Eigen::MatrixXd::Zero(J.rows() + p, p);
+    augmented.topRows(J.rows()) = J / u.sigma_mm;
+    for (int c = 0; c < p; ++c) {
+      augmented(J.rows() + c, c) = 1.0 / result.prior_sigma[u.parameters[static_cast<size_t>(c)]];
+    }
+    J = std::move(augmented);
+    noise_mm = 1.0;  // already applied to the rows
+    u.posterior = true;
+  }
   // (J^T J)^-1 = S (J_s^T J_s)^-1 S with J_s = J S column-scaled: mm and rad columns on one
   // scale, so that the singular values mean something.
   const Eigen::VectorXd scales = columnScales(J, ColumnScaling::kPaper, m);
@@ -217,7 +240,7 @@ ParameterUncertainty estimateUncertainty(const KinematicModel& model, const Meas
   const Eigen::MatrixXd inverse_scaled =
       V * s.array().square().inverse().matrix().asDiagonal() * V.transpose();
   u.covariance =
-      u.sigma_mm * u.sigma_mm * (scales.asDiagonal() * inverse_scaled * scales.asDiagonal()).eval();
+      noise_mm * noise_mm * (scales.asDiagonal() * inverse_scaled * scales.asDiagonal()).eval();
   u.covariance = 0.5 * (u.covariance + u.covariance.transpose()).eval();
 
   const Eigen::VectorXd se = u.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
@@ -258,6 +281,7 @@ ParameterUncertainty estimateUncertainty(const KinematicModel& model, const Meas
       << " degrees of freedom); sigma " << u.sigma_mm << " mm per coordinate, "
       << (u.sigma_known ? "the instrument's" : "estimated from the residuals") << "; k(J) "
       << u.condition;
+  if (u.posterior) msg << "; the posterior of the Gaussian prior on every parameter";
   u.message = msg.str();
   return u;
 }
@@ -375,6 +399,7 @@ nlohmann::json toJson(const ParameterUncertainty& u) {
   out["sigma_from_residuals_mm"] = finiteOrNull(u.sigma_from_residuals_mm);
   out["sigma_mm"] = finiteOrNull(u.sigma_mm);
   out["sigma_known"] = u.sigma_known;
+  out["posterior"] = u.posterior;
   out["condition"] = finiteOrNull(u.condition);
   nlohmann::json parameters = nlohmann::json::array();
   for (const ParameterSigma& s : u.sigmas) {

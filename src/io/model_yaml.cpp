@@ -266,6 +266,16 @@ class ModelParser {
   double motionValue(Motion motion, const YAML::Node& node, const std::string& what) const {
     return motion == Motion::kRotation ? angleValue(node, what) : lengthValue(node, what);
   }
+  // A prior standard deviation: a positive length or angle in the file's units.
+  double priorSigma(Motion motion, const YAML::Node& node, const std::string& what) const {
+    const double value = motionValue(motion, node, what);
+    if (!(value > 0.0) || !std::isfinite(value)) {
+      fail(node, fmt::format("{}: '{}' is not a positive standard deviation; expected a {} above 0",
+                             what, node.Scalar(),
+                             motion == Motion::kRotation ? "angle" : "length"));
+    }
+    return value;
+  }
 
   // --- The document ---
 
@@ -537,7 +547,8 @@ class ModelParser {
   void parseElementaryTransform(const YAML::Node& item, const std::string& row_name,
                                 const std::string& where) {
     const std::vector<Entry> entries = mapEntries(item, "a transform of " + where, "{tx: 0}");
-    static const std::vector<std::string> kOptions = {"joint", "name", "fixed", "sign"};
+    static const std::vector<std::string> kOptions = {"joint", "name", "fixed", "sign",
+                                                      "prior_sigma"};
     const Entry* symbol = nullptr;
     for (const Entry& entry : entries) {
       if (contains(kSymbols, entry.key) && symbol != nullptr) {
@@ -557,7 +568,7 @@ class ModelParser {
                                          joinText(kSymbols)));
       }
       fail(entry.key_node, fmt::format("unknown key '{}' in a transform of {}; expected one of {}, "
-                                       "or joint, name, fixed, sign",
+                                       "or joint, name, fixed, sign, prior_sigma",
                                        entry.key, where, joinText(kSymbols)));
     }
     if (symbol == nullptr) {
@@ -584,6 +595,9 @@ class ModelParser {
     if (const Entry* fixed = findEntry(entries, "fixed")) {
       transform.identify = !boolean(fixed->value, what + " fixed");
     }
+    if (const Entry* prior = findEntry(entries, "prior_sigma")) {
+      transform.prior_sigma = priorSigma(transform.motion, prior->value, what + " prior_sigma");
+    }
     addTransform(transform, lineOf(symbol->key_node));
   }
 
@@ -594,7 +608,7 @@ class ModelParser {
     const std::vector<std::string> parameters = slotNames(convention);
     std::vector<std::string> allowed = {"joint", "name"};
     allowed.insert(allowed.end(), parameters.begin(), parameters.end());
-    allowed.insert(allowed.end(), {"fixed", "sign"});
+    allowed.insert(allowed.end(), {"fixed", "sign", "prior_sigma"});
 
     const Entry* joint = findEntry(entries, "joint");
     const Entry* name = findEntry(entries, "name");
@@ -670,7 +684,24 @@ class ModelParser {
             .identify = false;
       }
     }
+    if (const Entry* prior = findEntry(entries, "prior_sigma")) {
+      parseRowPriors(*prior, row, parameters, where);
+    }
     model_.rows.push_back(row);
+  }
+
+  // prior_sigma: {theta: 0.05, d: 0.5}: the prior standard deviation of some of the row's
+  // parameters, in the file's units.
+  void parseRowPriors(const Entry& prior, const ChainRow& row,
+                      const std::vector<std::string>& parameters, const std::string& where) {
+    const std::string example = "prior_sigma: {" + parameters.front() + ": 0.1}";
+    const std::vector<Entry> entries = mapEntries(prior.value, where + " prior_sigma", example);
+    checkKeys(entries, parameters, where + " prior_sigma");
+    for (const Entry& entry : entries) {
+      ElementaryTransform& t = model_.chain[static_cast<size_t>(
+          findParameter(model_, row.name + "." + entry.key))];
+      t.prior_sigma = priorSigma(t.motion, entry.value, where + " prior_sigma " + entry.key);
+    }
   }
 
   void parseFixed(const YAML::Node& node) {
@@ -761,6 +792,15 @@ void writeConventionRow(const KinematicModel& model, const ChainRow& row, std::s
     }
   }
   if (driven != nullptr && driven->joint_sign < 0) items.emplace_back("sign: -1");
+  std::vector<std::string> priors;
+  for (const std::string& parameter : order) {
+    for (size_t s = 0; s < slots.size(); ++s) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(row.first) + s];
+      if (parameter != slots[s].parameter || !(t.prior_sigma > 0.0)) continue;
+      priors.push_back(parameter + ": " + valueText(t.motion, t.prior_sigma));
+    }
+  }
+  if (!priors.empty()) items.push_back("prior_sigma: {" + joinText(priors) + "}");
   *out += fmt::format("  - {}: {{{}}}\n", detail::rowConventionKey(row.convention), joinText(items));
 }
 
@@ -780,6 +820,7 @@ void writeElementaryRow(const KinematicModel& model, const ChainRow& row, std::s
     const std::string default_name =
         row.name + "." + elementarySuffix(t.motion, t.axis, t.joint >= 0);
     if (t.parameter_name != default_name) item += ", name: " + yamlText(t.parameter_name);
+    if (t.prior_sigma > 0.0) item += ", prior_sigma: " + valueText(t.motion, t.prior_sigma);
     *out += "      - {" + item + "}\n";
   }
 }

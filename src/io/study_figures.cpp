@@ -395,6 +395,47 @@ Figure plannedVsRandomFigure(const StudyResult& r) {
 
 }  // namespace
 
+Figure selectionComparisonFigure(const SelectionComparisonResult& result) {
+  const SelectionComparisonOptions& o = result.options;
+  Figure f = titledFigure(
+      "Choice of the parameter set: position error against the true robot, per trial",
+      std::to_string(o.trials) + " true robots with errors on every parameter, " +
+          std::to_string(o.poses) + " poses, noise " + shortNoise(o.noise) + ", " +
+          std::to_string(o.validation_poses) + " validation poses; dashed: mean over trials",
+      "trial (true robot)", "RMS position error against the true robot (mm)", false);
+  static const char* const kColors[] = {kBlue, kRed, kGreen, kOrange, kPurple};
+  const double lo = 0.5, hi = o.trials + 0.5;
+  f.x.min = lo;
+  f.x.max = hi;
+  f.x.tick_step = o.trials <= 20 ? 1.0 : 5.0;
+  for (size_t i = 0; i < result.rows.size(); ++i) {
+    const SelectionComparisonRow& row = result.rows[i];
+    const char* color = kColors[i % (sizeof kColors / sizeof kColors[0])];
+    FigureSeries trials;
+    trials.name = row.name + ": mean " + fixed(row.validation_rms_mm.mean, 4) + " +- " +
+                  fixed(row.validation_rms_mm.std, 4) + " mm";
+    trials.color = color;
+    trials.point_type = 5 + 2 * static_cast<int>(i);
+    trials.x_shift = 0.1 * (static_cast<double>(i) - 0.5 * (result.rows.size() - 1.0));
+    for (size_t t = 0; t < row.trial_rms_mm.size(); ++t) {
+      trials.x.push_back(static_cast<double>(t + 1));
+      trials.y.push_back(row.trial_rms_mm[t]);
+    }
+    f.series.push_back(trials);
+    FigureSeries mean;
+    mean.style = SeriesStyle::kLines;
+    mean.color = color;
+    mean.dashed = true;
+    mean.line_width = 1.0;
+    mean.x = {lo, hi};
+    mean.y = {row.validation_rms_mm.mean, row.validation_rms_mm.mean};
+    f.series.push_back(mean);
+  }
+  f.y.min = 0.0;
+  f.y.max = headroom(f, 1.6);
+  return f;
+}
+
 std::vector<StudyFigure> studyFigures(const StudyResult& r) {
   std::vector<StudyFigure> figures;
   figures.push_back({"fig2_condition_number", conditionNumberFigure(r)});
@@ -404,6 +445,11 @@ std::vector<StudyFigure> studyFigures(const StudyResult& r) {
   if (!r.iterations.empty()) figures.push_back({"fig5_iterations", iterationsFigure(r)});
   if (r.planning && !r.planning->rows.empty()) {
     figures.push_back({"fig6_planned_vs_random", plannedVsRandomFigure(r)});
+  }
+  if (r.selection_comparison && !r.selection_comparison->rows.empty() &&
+      r.selection_comparison->options.trials > 0) {
+    figures.push_back(
+        {"selection_comparison", selectionComparisonFigure(*r.selection_comparison)});
   }
   return figures;
 }

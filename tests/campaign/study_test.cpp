@@ -28,6 +28,7 @@ StudyOptions smallOptions() {
   o.validation_poses = 60;
   o.point_counts = {10, 30};
   o.planning.run = false;
+  o.selection_comparison.trials = 0;
   return o;
 }
 

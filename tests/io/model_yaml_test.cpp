@@ -324,6 +324,23 @@ TEST(ModelYaml, CorrectedModelsRoundTripWithTheirFixedParameters) {
   }
 }
 
+TEST(ModelYaml, PriorStandardDeviationsAreReadInFileUnitsAndWrittenBack) {
+  for (const std::string& name : {std::string("irb140-paper"), std::string("irb140")}) {
+    SCOPED_TRACE(name);
+    KinematicModel model = builtinModel(name);
+    model.chain[1].prior_sigma = model.chain[1].isRotation() ? 2e-4 : 0.3;
+    model.chain.back().prior_sigma = model.chain.back().isRotation() ? 5e-3 : 0.05;
+    const std::string text = modelToYaml(model);
+    EXPECT_NE(text.find("prior_sigma"), std::string::npos);
+    const KinematicModel back = parseModelYaml(text, "prior.yaml");
+    for (size_t k = 0; k < model.chain.size(); ++k) {
+      EXPECT_NEAR(back.chain[k].prior_sigma, model.chain[k].prior_sigma, 1e-12)
+          << model.chain[k].parameter_name;
+    }
+    EXPECT_EQ(modelToYaml(back), text);
+  }
+}
+
 TEST(ModelYaml, RowsThatNoLongerMatchTheirConventionAreWrittenAsElementaryRows) {
   KinematicModel model = builtinModel("irb140-paper");
   // Turn the alpha of j1's DH row into a rotation about y: no longer a DH row.
@@ -397,7 +414,12 @@ TEST(ModelYaml, EveryBadInputNamesItsLine) {
       {"d: 352", "d: abc", 12, "dh row 'j1' d: 'abc' is not a number; expected a length in mm"},
       {"alpha: -90", "alpha: .nan", 12, "is not a finite number"},
       {"alpha: -90", "alpha: -90, b: 0", 12,
-       "unknown key 'b' in dh row 'j1'; expected joint, name, theta, d, a, alpha, fixed or sign"},
+       "unknown key 'b' in dh row 'j1'; expected joint, name, theta, d, a, alpha, fixed, sign or "
+       "prior_sigma"},
+      {"alpha: -90}", "alpha: -90, prior_sigma: {d: 0}}", 12,
+       "dh row 'j1' prior_sigma d: '0' is not a positive standard deviation"},
+      {"alpha: -90}", "alpha: -90, prior_sigma: {q: 1}}", 12,
+       "unknown key 'q' in dh row 'j1' prior_sigma"},
       {"alpha: -90}", "}", 12,
        "dh row 'j1': missing 'alpha'; a dh row needs theta, d, a and alpha"},
       {"hayati: {joint: j3, theta: 7, a: 360, alpha: 1, beta: 2}",

@@ -12,6 +12,8 @@
 // (deviation of each point after calibration) and Fig. 5 (errors at each Levenberg-Marquardt
 // iteration). The sweep gives Fig. 3: for each number of points, `trials` independent
 // calibrations, each with its own true robot, poses, identifiability analysis and noise.
+// Last, the choice of the parameter set (paper, cv, prior) is compared on true robots with
+// errors on every parameter (compareSelections, selection_comparison.hpp).
 // Fig. 6 is comparePlannedWithRandom (planning_comparison.hpp) with the study's true-error
 // sizes, solver, identifiability settings, validation poses and seed, and the study's noise
 // without its mean: validation error against the number of poses, random and planned.
@@ -43,6 +45,7 @@
 #include "kincal/measure/measurement.hpp"
 #include "kincal/campaign/planning_comparison.hpp"
 #include "kincal/campaign/pose_planning.hpp"
+#include "kincal/campaign/selection_comparison.hpp"
 #include "kincal/campaign/simulation.hpp"
 
 namespace kincal {
@@ -81,6 +84,10 @@ struct StudyOptions {
   ParameterSelection selection = ParameterSelection::kPaper;
   std::uint64_t seed = 1;
   StudyPlanningOptions planning;                     ///< Fig. 6
+  /// The paper's rule, cross-validation and the prior compared on true robots with errors on
+  /// every parameter (selection_comparison.hpp); its own errors, noise and poses, the study's
+  /// seed, threshold and solver. trials = 0: not run.
+  SelectionComparisonOptions selection_comparison;
 
   /// Throws InputError on settings that cannot work (no poses, negative error bounds, ...).
   void validate() const;
@@ -95,6 +102,9 @@ NoiseModel centeredNoise(const NoiseModel& noise);
 
 /// The options of Fig. 6's comparePlannedWithRandom, derived from the study's options.
 PlanningComparisonOptions planningComparisonOptions(const StudyOptions& options);
+
+/// The options of the selection comparison, derived from the study's (seed, threshold, solver).
+SelectionComparisonOptions selectionComparisonOptions(const StudyOptions& options);
 
 /// One point of the main calibration (Fig. 4).
 struct PointDeviation {
@@ -190,6 +200,8 @@ struct StudyResult {
   std::vector<SweepTrial> trials;  ///< every sweep calibration, row after row
   /// Fig. 6: planned against random poses; empty when options.planning.run is false.
   std::optional<PlanningComparisonResult> planning;
+  /// paper, cv and prior against the true robot; empty when selection_comparison.trials is 0.
+  std::optional<SelectionComparisonResult> selection_comparison;
 };
 
 /// Runs the study. `progress(done, total)` is called as the sweep's calibrations finish, and

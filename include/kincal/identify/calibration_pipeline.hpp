@@ -9,7 +9,10 @@
 // identified is chosen by one of two rules:
 //  - kPaper: the paper's elimination loop, remove while k(J) > condition_threshold;
 //  - kCrossValidation: every prefix of the elimination path is fitted and the one that best
-//    predicts configurations it did not see is kept (model_selection.hpp).
+//    predicts configurations it did not see is kept (model_selection.hpp);
+//  - kPrior: every numerically identifiable parameter is kept (only exact redundancies, k(J)
+//    above redundancy_condition, removed) and fitted with a Gaussian prior on each one
+//    (maximum a posteriori): the data pull a parameter away from zero only where they can.
 //
 //   CalibrationRun run = runCalibration(model, data, defaultFreeParameters(model), {}, {});
 //   if (run.result.usable()) KinematicModel calibrated = withCorrections(model, run.result.error);
@@ -33,11 +36,12 @@ namespace kincal {
 enum class ParameterSelection {
   kPaper,            ///< remove while k(J) > analysis.condition_threshold (the paper's rule)
   kCrossValidation,  ///< the prefix of the elimination path with the best held-out estimate
+  kPrior,  ///< all but the exact redundancies, with a Gaussian prior (maximum a posteriori)
 };
 
-/// "paper" or "cv".
+/// "paper", "cv" or "prior".
 std::string parameterSelectionName(ParameterSelection selection);
-/// Parses "paper" or "cv".
+/// Parses "paper", "cv" or "prior".
 bool parseParameterSelection(const std::string& text, ParameterSelection* out);
 
 /// Settings of a calibration run.
@@ -48,8 +52,12 @@ struct CalibrationRunOptions {
   /// kCrossValidation: build the path of candidates at the largest candidate's estimate).
   bool reanalyze_at_estimate = true;
   ParameterSelection selection = ParameterSelection::kPaper;
-  /// kCrossValidation: a removal above this condition number is an exact redundancy.
+  /// kCrossValidation, kPrior: a removal above this condition number is an exact redundancy.
   double redundancy_condition = 1e8;
+  /// kPrior: the prior's standard deviation of a length and of an angle error (mm, rad), for
+  /// the parameters whose model row gives none (ElementaryTransform::prior_sigma).
+  double prior_length_sigma_mm = 1.0;
+  double prior_angle_sigma_rad = 1e-3;
 
   void validate() const;
 };
@@ -64,6 +72,11 @@ struct CalibrationRun {
   /// elimination path cut at the chosen set.
   std::optional<ModelSelection> selection;
 };
+
+/// The prior's standard deviation of every parameter of `model` (mm, rad): its own
+/// prior_sigma where the model file gives one, else the length or angle default.
+Eigen::VectorXd priorSigmas(const KinematicModel& model, double length_sigma_mm,
+                            double angle_sigma_rad);
 
 /// Analyses `candidates` on the poses of `data`, identifies the identifiable ones, and, when
 /// asked, repeats the analysis at the estimate; or, with kCrossValidation, selects the set

@@ -53,6 +53,12 @@ struct SolverOptions {
   /// refused as ill-conditioned (or rank-deficient), naming the parameters involved, rather
   /// than solved to an arbitrary answer. The identifiability analysis keeps far below this.
   double max_condition = 1e6;
+  /// A Gaussian prior on the parameter errors, for a maximum-a-posteriori fit: its standard
+  /// deviation per parameter of the model (size parameterCount; mm, rad), centred on zero
+  /// error. Each free parameter k adds the row x_k / prior_sigma_k to the residual, i.e.
+  /// diag(1 / prior_sigma^2) to J^T W J, so that a direction the data do not determine stays
+  /// at its prior. Empty (the default): plain least squares.
+  Eigen::VectorXd prior_sigma;
 
   /// Throws InputError on settings that cannot work (lambda <= 1, mu0 <= 0, ...).
   void validate() const;
@@ -92,8 +98,12 @@ struct CalibrationResult {
   double final_cost = 0.0;        ///< sum of rho(s) at the end (sigma^2)
   /// Squared weighted residual s of each measurement at the end (sigma^2).
   std::vector<double> weighted_squared_residuals;
-  /// Condition number of the column-scaled Jacobian at the start (unit-norm columns).
+  /// Condition number of the column-scaled Jacobian at the start (unit-norm columns); with a
+  /// prior, of the normal matrix with the prior added.
   double condition = 0.0;
+  /// The prior of a maximum-a-posteriori fit (SolverOptions::prior_sigma; mm, rad), empty for
+  /// least squares. final_cost then includes the prior's term sum (x_k / prior_sigma_k)^2.
+  Eigen::VectorXd prior_sigma;
 
   /// True when `error` may be used: the solver converged or hit its iteration limit with finite
   /// values.

@@ -4,7 +4,9 @@
 // parameters p of a linearised model with independent measurement noise of standard deviation
 // sigma per coordinate are distributed with covariance
 //   C = sigma^2 (J^T J)^-1,
-// J the position Jacobian of the identified parameters at the solution. Without a known sigma,
+// J the position Jacobian of the identified parameters at the solution. After a maximum-a-
+// posteriori fit (a Gaussian prior of standard deviations prior_sigma, SolverOptions) it is the
+// posterior C = (J^T J / sigma^2 + P)^-1, P = diag(1 / prior_sigma^2). Without a known sigma,
 // it is estimated from the residuals: sigma^2 = |b|^2 / (3 m - p), m poses and p parameters.
 // The predicted TCP position at joint values q then has the covariance
 //   C_tcp(q) = J_q C J_q^T   (3 x 3, mm^2, world frame),
@@ -96,6 +98,10 @@ struct ParameterUncertainty {
   /// on the stated standard deviations: near 1 when they are right.
   double sigma_mm = 0.0;
   bool sigma_known = false;  ///< true: sigma_mm is the instrument's, given in the options
+  /// True for a maximum-a-posteriori fit (CalibrationResult::prior_sigma): `covariance` is the
+  /// posterior (J^T W J / sigma^2 + P)^-1, P = diag(1 / prior_sigma^2), and `condition` that
+  /// of the Jacobian with the prior's rows.
+  bool posterior = false;
   /// Condition number of the column-scaled Jacobian at the solution (the paper's k(J)).
   double condition = 0.0;
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kincal/campaign/planning_comparison.hpp"
+#include "kincal/campaign/selection_comparison.hpp"
 #include "kincal/campaign/study.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
 
@@ -19,6 +20,10 @@ namespace kincal {
 /// planned, with the spread over trials as error bars (renderFigure draws it).
 Figure planningComparisonFigure(const PlanningComparisonResult& result);
 
+/// The choice of the parameter set compared: the validation RMS of each selection per trial,
+/// with its mean over the trials (dashed) and mean +- std in the legend.
+Figure selectionComparisonFigure(const SelectionComparisonResult& result);
+
 /// A figure of the study and the file name it is meant for ("fig2_condition_number").
 struct StudyFigure {
   std::string name;
@@ -27,7 +32,8 @@ struct StudyFigure {
 
 /// Figs 2-5 of the paper from the result: fig2_condition_number, fig3_accuracy_vs_points
 /// (only with a sweep), fig4_tcp_deviation, fig5_iterations (only when the solver ran), and
-/// fig6_planned_vs_random (only when the comparison ran).
+/// fig6_planned_vs_random (only when the comparison ran), and selection_comparison (only when
+/// the choices of the parameter set were compared).
 std::vector<StudyFigure> studyFigures(const StudyResult& result);
 
 }  // namespace kincal

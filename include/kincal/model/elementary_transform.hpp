@@ -33,6 +33,10 @@ struct ElementaryTransform {
   /// (KinematicModel::targets) alone, a branch after the TCP that only measurements of that
   /// target pass through.
   int target = -1;
+  /// Standard deviation of the Gaussian prior on this parameter's error (mm or rad) for a
+  /// maximum-a-posteriori calibration (`--select prior`); 0: the default of the calibration
+  /// (1 mm, 1 mrad).
+  double prior_sigma = 0.0;
 
   bool isRotation() const { return motion == Motion::kRotation; }
   /// True when a chain evaluated for `measured_target` passes through this transform.

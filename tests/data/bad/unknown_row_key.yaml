@@ -1,4 +1,4 @@
-# expected: 8: unknown key 'offset' in dh row 'j1'; expected joint, name, theta, d, a, alpha, fixed or sign
+# expected: 8: unknown key 'offset' in dh row 'j1'; expected joint, name, theta, d, a, alpha, fixed, sign or prior_sigma
 kincal_model: 1
 units: {length: mm, angle: deg}
 joints:
