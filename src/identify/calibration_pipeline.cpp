@@ -136,12 +136,12 @@ CalibrationRun runPrior(const KinematicModel& model, const MeasurementSet& data,
 
 }  // namespace
 
-Eigen::VectorXd priorSigmas(const KinematicModel& model, double length_sigma_mm,
-                            double angle_sigma_rad) {
-  Eigen::VectorXd sigma(parameterCount(model));
+std::vector<double> priorSigmas(const KinematicModel& model, double length_sigma_mm,
+                                double angle_sigma_rad) {
+  std::vector<double> sigma(model.chain.size());
   for (size_t k = 0; k < model.chain.size(); ++k) {
     const ElementaryTransform& t = model.chain[k];
-    sigma[static_cast<Eigen::Index>(k)] =
+    sigma[k] =
         t.prior_sigma > 0.0 ? t.prior_sigma : (t.isRotation() ? angle_sigma_rad : length_sigma_mm);
   }
   return sigma;

@@ -191,12 +191,13 @@ std::string describeRankDeficiency(const Eigen::MatrixXd& JtJ_lower,
 // The prior's rows x_k / sigma_k (target 0), added to the normal equations of the free
 // parameters at `error`: diag(1 / sigma^2) to J^T W J and -x / sigma^2 to J^T W b. Returns
 // their cost sum (x_k / sigma_k)^2. Allocates nothing.
-double addPrior(const Eigen::VectorXd& prior_sigma, const std::vector<int>& parameters,
+double addPrior(const std::vector<double>& prior_sigma, const std::vector<int>& parameters,
                 const Eigen::VectorXd& error, Eigen::MatrixXd& JtJ, Eigen::VectorXd& Jtb) {
   double cost = 0.0;
   for (size_t c = 0; c < parameters.size(); ++c) {
     const Eigen::Index i = static_cast<Eigen::Index>(c);
-    const double inverse_variance = 1.0 / (prior_sigma[parameters[c]] * prior_sigma[parameters[c]]);
+    const double sigma = prior_sigma[static_cast<size_t>(parameters[c])];
+    const double inverse_variance = 1.0 / (sigma * sigma);
     const double x = error[parameters[c]];
     JtJ(i, i) += inverse_variance;
     Jtb[i] -= x * inverse_variance;
@@ -233,7 +234,7 @@ void SolverOptions::validate() const {
   }
   if (!(max_mu > mu0)) throw InputError("solver: max_mu must exceed mu0");
   if (!(max_condition > 1.0)) throw InputError("solver: max_condition must exceed 1");
-  for (Eigen::Index k = 0; k < prior_sigma.size(); ++k) {
+  for (size_t k = 0; k < prior_sigma.size(); ++k) {
     if (!(prior_sigma[k] > 0.0) || !std::isfinite(prior_sigma[k])) {
       throw InputError("solver: the prior's standard deviation of parameter " +
                        std::to_string(k) + " must be positive and finite");
@@ -282,12 +283,14 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
     return result;
   }
   const int n = parameterCount(model);
-  const bool prior = options.prior_sigma.size() > 0;
-  if (prior && options.prior_sigma.size() != n) {
+  const bool prior = !options.prior_sigma.empty();
+  if (prior && options.prior_sigma.size() != static_cast<size_t>(n)) {
     throw InputError("calibrate: the prior has " + std::to_string(options.prior_sigma.size()) +
                      " standard deviations, the model " + std::to_string(n) + " parameters");
   }
-  if (prior) result.prior_sigma = options.prior_sigma;
+  if (prior) {
+    result.prior_sigma = Eigen::Map<const Eigen::VectorXd>(options.prior_sigma.data(), n);
+  }
 
   // Every buffer of the iterations is allocated here: the loop below allocates nothing.
   const int poses = data.size();

@@ -90,15 +90,16 @@ TEST(SelectionComparison, TheStudyRunsItWithItsSeedAndAddsAFigure) {
 }
 
 TEST(SelectionComparison, RejectsSettingsThatCannotWork) {
-  SelectionComparisonOptions o;
-  o.trials = -1;
-  EXPECT_THROW(o.validate(), InputError);
-  o = {};
-  o.poses = 0;
-  EXPECT_THROW(o.validate(), InputError);
-  o = {};
-  o.selections.clear();
-  EXPECT_THROW(o.validate(), InputError);
+  SelectionComparisonOptions negative;
+  negative.trials = -1;
+  EXPECT_THROW(negative.validate(), InputError);
+  SelectionComparisonOptions no_poses;
+  no_poses.poses = 0;
+  EXPECT_THROW(no_poses.validate(), InputError);
+  SelectionComparisonOptions none;
+  none.selections.clear();
+  EXPECT_THROW(none.validate(), InputError);
+  EXPECT_NO_THROW(SelectionComparisonOptions().validate());
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ TEST(MapCalibration, AVeryWidePriorGivesTheLeastSquaresFit) {
   ASSERT_TRUE(paper.result.usable()) << paper.result.message;
 
   SolverOptions wide;
-  wide.prior_sigma = Eigen::VectorXd::Constant(parameterCount(model), 1e4);
+  wide.prior_sigma = std::vector<double>(static_cast<size_t>(parameterCount(model)), 1e4);
   const CalibrationResult map = calibrate(model, data, paper.result.parameters, wide);
   ASSERT_TRUE(map.usable()) << map.message;
   EXPECT_EQ(map.prior_sigma.size(), parameterCount(model));
@@ -82,7 +82,7 @@ TEST(MapCalibration, AParameterThePosesDoNotObserveStaysAtItsPrior) {
   parameters.push_back(unobserved);
   SolverOptions solver;
   solver.prior_sigma = priorSigmas(model, 1.0, 1e-3);
-  solver.prior_sigma[unobserved] = 0.7 * solver.prior_sigma[unobserved];
+  solver.prior_sigma[static_cast<size_t>(unobserved)] *= 0.7;
   const CalibrationResult map = calibrate(model, data, parameters, solver);
   ASSERT_TRUE(map.usable()) << map.message;
   EXPECT_NEAR(map.error[unobserved], 0.0, 1e-9) << model.chain[unobserved].parameter_name;
@@ -90,7 +90,8 @@ TEST(MapCalibration, AParameterThePosesDoNotObserveStaysAtItsPrior) {
   known.instrument_sigma_mm = 0.05;
   const ParameterUncertainty u = estimateUncertainty(model, data, map, known);
   ASSERT_TRUE(u.usable()) << u.message;
-  EXPECT_NEAR(u.sigmas.back().standard_error / solver.prior_sigma[unobserved], 1.0, 1e-9);
+  EXPECT_NEAR(u.sigmas.back().standard_error / solver.prior_sigma[static_cast<size_t>(unobserved)],
+              1.0, 1e-9);
   EXPECT_NEAR(u.correlation.row(u.correlation.rows() - 1).head(u.correlation.rows() - 1).norm(),
               0.0, 1e-9);
   // Without the prior the same problem is refused: the data do not determine it.
@@ -107,10 +108,10 @@ TEST(MapCalibration, PosteriorStandardErrorsMatchMonteCarlo) {
   const std::vector<Eigen::VectorXd> qs = randomConfigurations(model, 12, rng);
   CalibrationRunOptions options;
   options.selection = ParameterSelection::kPrior;
-  const Eigen::VectorXd prior = priorSigmas(model, 1.0, 1e-3);
+  const std::vector<double> prior = priorSigmas(model, 1.0, 1e-3);
   auto drawTruth = [&]() {
     Eigen::VectorXd truth(parameterCount(model));
-    for (int k = 0; k < truth.size(); ++k) truth[k] = prior[k] * rng.gaussian();
+    for (int k = 0; k < truth.size(); ++k) truth[k] = prior[static_cast<size_t>(k)] * rng.gaussian();
     return truth;
   };
   Eigen::VectorXd truth = drawTruth();
@@ -150,7 +151,7 @@ TEST(MapCalibration, PosteriorStandardErrorsMatchMonteCarlo) {
     const double posterior = u.sigmas[c].standard_error;
     EXPECT_NEAR(spread / posterior, 1.0, 0.2) << u.sigmas[c].name << ": Monte Carlo " << spread
                                               << ", posterior " << posterior;
-    if (posterior > 0.5 * prior[parameters[c]]) ++weak;
+    if (posterior > 0.5 * prior[static_cast<size_t>(parameters[c])]) ++weak;
   }
   // The comparison means something only when the prior matters for some parameters.
   EXPECT_GE(weak, 1);
@@ -159,7 +160,7 @@ TEST(MapCalibration, PosteriorStandardErrorsMatchMonteCarlo) {
 // The table of docs/validation-and-uncertainty.md, section 4 (the same simulated robots as the
 // selection table: true errors on every parameter uniform in +-1 mm / +-1 mrad, seeds 5001...,
 // 500 noise-free validation poses), for paper, cv and prior:
-//   KINCAL_SEEDS=100 ./build/tests/map_calibration_test --gtest_also_run_disabled_tests \
+//   KINCAL_SEEDS=100 ./build/tests/map_calibration_test --gtest_also_run_disabled_tests
 //     --gtest_filter='*DISABLED_PriorComparisonTable*'
 TEST(MapCalibration, DISABLED_PriorComparisonTable) {
   const char* env = std::getenv("KINCAL_SEEDS");
@@ -214,9 +215,9 @@ TEST(MapCalibration, RejectsAPriorThatDoesNotFitTheModel) {
   const MeasurementSet data = simulate(model, Eigen::VectorXd::Zero(parameterCount(model)),
                                        randomConfigurations(model, 10, rng), 0.01, rng);
   SolverOptions solver;
-  solver.prior_sigma = Eigen::VectorXd::Ones(3);
+  solver.prior_sigma = std::vector<double>(3, 1.0);
   EXPECT_THROW(calibrate(model, data, defaultFreeParameters(model), solver), InputError);
-  solver.prior_sigma = Eigen::VectorXd::Zero(parameterCount(model));
+  solver.prior_sigma = std::vector<double>(static_cast<size_t>(parameterCount(model)), 0.0);
   EXPECT_THROW(solver.validate(), InputError);
 }
 

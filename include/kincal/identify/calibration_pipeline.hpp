@@ -75,7 +75,7 @@ struct CalibrationRun {
 
 /// The prior's standard deviation of every parameter of `model` (mm, rad): its own
 /// prior_sigma where the model file gives one, else the length or angle default.
-Eigen::VectorXd priorSigmas(const KinematicModel& model, double length_sigma_mm,
+std::vector<double> priorSigmas(const KinematicModel& model, double length_sigma_mm,
                             double angle_sigma_rad);
 
 /// Analyses `candidates` on the poses of `data`, identifies the identifiable ones, and, when
