@@ -115,22 +115,53 @@ CalibrationRun runSelection(const KinematicModel& model, const MeasurementSet& d
   return run;
 }
 
+// The factor s on the stated standard deviations of the measurements, from the residuals of
+// the paper's (well-conditioned) fit: s^2 = |b_w|^2 / (rows - p); 1 when it cannot be had.
+double noiseFactor(const KinematicModel& model, const MeasurementSet& data,
+                   const std::vector<int>& candidates, const CalibrationRunOptions& options,
+                   const Eigen::VectorXd& start) {
+  const IdentifiabilityResult paper = analyzeIdentifiability(
+      model, weightedJacobian(model, data, start), candidates, options.analysis);
+  const CalibrationResult fit = calibrate(model, data, paper.identifiable,
+                                          solverFor(options, options.analysis.condition_threshold),
+                                          start);
+  const int dof = residualRows(data) - static_cast<int>(paper.identifiable.size());
+  if (!fit.usable() || dof <= 0) return 1.0;
+  double sum = 0.0;
+  for (double w : fit.weighted_squared_residuals) sum += w;
+  const double factor = std::sqrt(sum / dof);
+  return factor > 0.0 && std::isfinite(factor) ? factor : 1.0;
+}
+
 // The maximum-a-posteriori fit: the exact redundancies removed (the elimination loop run to
-// the redundancy threshold), every other candidate fitted with the prior.
+// the redundancy threshold), every other candidate fitted with the prior. The prior weighs
+// against the measurements in their stated standard deviations; when those are off (the 1 mm
+// default for a 0.02 mm instrument) the balance would be wrong, so the measured rows are
+// counted in units of the noise the paper's fit finds: the prior enters as sigma_k / s.
 CalibrationRun runPrior(const KinematicModel& model, const MeasurementSet& data,
                         const std::vector<int>& candidates, const CalibrationRunOptions& options,
                         const Eigen::VectorXd& start) {
   IdentifiabilityOptions analysis = options.analysis;
   analysis.condition_threshold = options.redundancy_condition;
   SolverOptions solver = solverFor(options, options.redundancy_condition);
-  solver.prior_sigma =
+  const std::vector<double> prior =
       priorSigmas(model, options.prior_length_sigma_mm, options.prior_angle_sigma_rad);
+  const double factor = noiseFactor(model, data, candidates, options, start);
+  solver.prior_sigma = prior;
+  for (double& sigma : solver.prior_sigma) sigma /= factor;
   CalibrationRun run;
   run.nominal_analysis =
       analyzeIdentifiability(model, weightedJacobian(model, data, start), candidates, analysis);
   run.analysis = run.nominal_analysis;
   run.result = calibrate(model, data, run.analysis.identifiable, solver, start);
-  run.result.message += " (maximum a posteriori, Gaussian prior on every parameter)";
+  // The prior itself, for the posterior (whose noise estimate from the residuals is s again).
+  run.result.prior_sigma = Eigen::Map<const Eigen::VectorXd>(prior.data(), parameterCount(model));
+  char text[96];
+  std::snprintf(text, sizeof text,
+                " (maximum a posteriori, Gaussian prior on every parameter; noise %.3g times "
+                "the stated)",
+                factor);
+  run.result.message += text;
   return run;
 }
 
