@@ -133,6 +133,19 @@ double noiseFactor(const KinematicModel& model, const MeasurementSet& data,
   return factor > 0.0 && std::isfinite(factor) ? factor : 1.0;
 }
 
+// A removed exact redundancy leaves its error to the parameters it acts like: each of them
+// then carries its own error and `ratio` times the removed one's, and its prior widens to
+// sigma^2 + (ratio sigma_removed)^2 (a 1 mm error of j5.d appears as 15 mrad of j5.alpha).
+void widenForRedundancies(const IdentifiabilityResult& analysis, std::vector<double>& sigma) {
+  for (const EliminationStep& step : analysis.steps) {
+    const double removed = sigma[static_cast<size_t>(step.parameter)];
+    for (const Alias& alias : step.aliases) {
+      double& kept = sigma[static_cast<size_t>(alias.parameter)];
+      kept = std::sqrt(kept * kept + alias.ratio * alias.ratio * removed * removed);
+    }
+  }
+}
+
 // The maximum-a-posteriori fit: the exact redundancies removed (the elimination loop run to
 // the redundancy threshold), every other candidate fitted with the prior. The prior weighs
 // against the measurements in their stated standard deviations; when those are off (the 1 mm
@@ -144,15 +157,16 @@ CalibrationRun runPrior(const KinematicModel& model, const MeasurementSet& data,
   IdentifiabilityOptions analysis = options.analysis;
   analysis.condition_threshold = options.redundancy_condition;
   SolverOptions solver = solverFor(options, options.redundancy_condition);
-  const std::vector<double> prior =
+  std::vector<double> prior =
       priorSigmas(model, options.prior_length_sigma_mm, options.prior_angle_sigma_rad);
   const double factor = noiseFactor(model, data, candidates, options, start);
-  solver.prior_sigma = prior;
-  for (double& sigma : solver.prior_sigma) sigma /= factor;
   CalibrationRun run;
   run.nominal_analysis =
       analyzeIdentifiability(model, weightedJacobian(model, data, start), candidates, analysis);
   run.analysis = run.nominal_analysis;
+  widenForRedundancies(run.analysis, prior);
+  solver.prior_sigma = prior;
+  for (double& sigma : solver.prior_sigma) sigma /= factor;
   run.result = calibrate(model, data, run.analysis.identifiable, solver, start);
   // The prior itself, for the posterior (whose noise estimate from the residuals is s again).
   run.result.prior_sigma = Eigen::Map<const Eigen::VectorXd>(prior.data(), parameterCount(model));

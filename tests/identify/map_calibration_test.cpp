@@ -117,7 +117,7 @@ TEST(MapCalibration, PosteriorStandardErrorsMatchMonteCarlo) {
   const std::vector<Eigen::VectorXd> qs = randomConfigurations(model, 12, rng);
   CalibrationRunOptions options;
   options.selection = ParameterSelection::kPrior;
-  const std::vector<double> prior = priorSigmas(model, 1.0, 1e-3);
+  std::vector<double> prior = priorSigmas(model, 1.0, 1e-3);
   auto drawTruth = [&]() {
     Eigen::VectorXd truth(parameterCount(model));
     for (int k = 0; k < truth.size(); ++k) truth[k] = prior[static_cast<size_t>(k)] * rng.gaussian();
@@ -131,6 +131,10 @@ TEST(MapCalibration, PosteriorStandardErrorsMatchMonteCarlo) {
   const CalibrationRun first = runCalibration(model, data, defaultFreeParameters(model), options);
   ASSERT_TRUE(first.result.usable()) << first.result.message;
   const std::vector<int> parameters = first.result.parameters;
+  // The prior the run used: partners of the removed redundancies carry their errors too.
+  for (size_t k = 0; k < prior.size(); ++k) {
+    prior[k] = first.result.prior_sigma[static_cast<Eigen::Index>(k)];
+  }
   UncertaintyOptions known;
   known.instrument_sigma_mm = 1.0;  // the stated standard deviations are right
   const ParameterUncertainty u = estimateUncertainty(model, data, first.result, known);
