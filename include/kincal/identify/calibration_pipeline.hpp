@@ -13,11 +13,6 @@
 //  - kPrior: every numerically identifiable parameter is kept (only exact redundancies, k(J)
 //    above redundancy_condition, removed) and fitted with a Gaussian prior on each one
 //    (maximum a posteriori): the data pull a parameter away from zero only where they can.
-//    A parameter that absorbs a removed redundancy gets a prior widened by the absorbed error
-//    (sigma^2 + (ratio sigma_removed)^2), and the measured rows count in units of the noise
-//    the residuals of the paper's fit find, so that wrong stated deviations do not tilt the
-//    balance. CalibrationResult::prior_sigma holds the prior used; estimateUncertainty then
-//    gives the posterior.
 //
 //   CalibrationRun run = runCalibration(model, data, defaultFreeParameters(model), {}, {});
 //   if (run.result.usable()) KinematicModel calibrated = withCorrections(model, run.result.error);
