@@ -399,9 +399,8 @@ Figure selectionComparisonFigure(const SelectionComparisonResult& result) {
   const SelectionComparisonOptions& o = result.options;
   Figure f = titledFigure(
       "Choice of the parameter set: position error against the true robot, per trial",
-      std::to_string(o.trials) + " true robots with errors on every parameter, " +
-          std::to_string(o.poses) + " poses, noise " + shortNoise(o.noise) + ", " +
-          std::to_string(o.validation_poses) + " validation poses; dashed: mean over trials",
+      std::to_string(o.trials) + " robots, errors on every parameter, " +
+          std::to_string(o.poses) + " poses, noise " + shortNoise(o.noise) + "; dashed: means",
       "trial (true robot)", "RMS position error against the true robot (mm)", false);
   static const char* const kColors[] = {kBlue, kRed, kGreen, kOrange, kPurple};
   const double lo = 0.5, hi = o.trials + 0.5;
