@@ -1,6 +1,7 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "kincal/input_error.hpp"
@@ -114,10 +115,93 @@ CalibrationRun runSelection(const KinematicModel& model, const MeasurementSet& d
   return run;
 }
 
+// The factor s on the stated standard deviations of the measurements, from the residuals of
+// the paper's (well-conditioned) fit: s^2 = |b_w|^2 / (rows - p); 1 when it cannot be had.
+double noiseFactor(const KinematicModel& model, const MeasurementSet& data,
+                   const std::vector<int>& candidates, const CalibrationRunOptions& options,
+                   const Eigen::VectorXd& start) {
+  const IdentifiabilityResult paper = analyzeIdentifiability(
+      model, weightedJacobian(model, data, start), candidates, options.analysis);
+  const CalibrationResult fit = calibrate(model, data, paper.identifiable,
+                                          solverFor(options, options.analysis.condition_threshold),
+                                          start);
+  const int dof = residualRows(data) - static_cast<int>(paper.identifiable.size());
+  if (!fit.usable() || dof <= 0) return 1.0;
+  double sum = 0.0;
+  for (double w : fit.weighted_squared_residuals) sum += w;
+  const double factor = std::sqrt(sum / dof);
+  return factor > 0.0 && std::isfinite(factor) ? factor : 1.0;
+}
+
+// A removed exact redundancy leaves its error to the parameters it acts like: each of them
+// then carries its own error and `ratio` times the removed one's, and its prior widens to
+// sigma^2 + (ratio sigma_removed)^2 (a 1 mm error of j5.d appears as 15 mrad of j5.alpha).
+void widenForRedundancies(const IdentifiabilityResult& analysis, std::vector<double>& sigma) {
+  for (const EliminationStep& step : analysis.steps) {
+    const double removed = sigma[static_cast<size_t>(step.parameter)];
+    for (const Alias& alias : step.aliases) {
+      double& kept = sigma[static_cast<size_t>(alias.parameter)];
+      kept = std::sqrt(kept * kept + alias.ratio * alias.ratio * removed * removed);
+    }
+  }
+}
+
+// The maximum-a-posteriori fit: the exact redundancies removed (the elimination loop run to
+// the redundancy threshold), every other candidate fitted with the prior. The prior weighs
+// against the measurements in their stated standard deviations; when those are off (the 1 mm
+// default for a 0.02 mm instrument) the balance would be wrong, so the measured rows are
+// counted in units of the noise the paper's fit finds: the prior enters as sigma_k / s.
+CalibrationRun runPrior(const KinematicModel& model, const MeasurementSet& data,
+                        const std::vector<int>& candidates, const CalibrationRunOptions& options,
+                        const Eigen::VectorXd& start) {
+  IdentifiabilityOptions analysis = options.analysis;
+  analysis.condition_threshold = options.redundancy_condition;
+  SolverOptions solver = solverFor(options, options.redundancy_condition);
+  std::vector<double> prior =
+      priorSigmas(model, options.prior_length_sigma_mm, options.prior_angle_sigma_rad);
+  const double factor = noiseFactor(model, data, candidates, options, start);
+  CalibrationRun run;
+  run.nominal_analysis =
+      analyzeIdentifiability(model, weightedJacobian(model, data, start), candidates, analysis);
+  run.analysis = run.nominal_analysis;
+  widenForRedundancies(run.analysis, prior);
+  solver.prior_sigma = prior;
+  for (double& sigma : solver.prior_sigma) sigma /= factor;
+  run.result = calibrate(model, data, run.analysis.identifiable, solver, start);
+  // The prior itself, for the posterior (whose noise estimate from the residuals is s again).
+  run.result.prior_sigma = Eigen::Map<const Eigen::VectorXd>(prior.data(), parameterCount(model));
+  char text[96];
+  std::snprintf(text, sizeof text,
+                " (maximum a posteriori, Gaussian prior on every parameter; noise %.3g times "
+                "the stated)",
+                factor);
+  run.result.message += text;
+  return run;
+}
+
 }  // namespace
 
+std::vector<double> priorSigmas(const KinematicModel& model, double length_sigma_mm,
+                                double angle_sigma_rad) {
+  std::vector<double> sigma(model.chain.size());
+  for (size_t k = 0; k < model.chain.size(); ++k) {
+    const ElementaryTransform& t = model.chain[k];
+    sigma[k] =
+        t.prior_sigma > 0.0 ? t.prior_sigma : (t.isRotation() ? angle_sigma_rad : length_sigma_mm);
+  }
+  return sigma;
+}
+
 std::string parameterSelectionName(ParameterSelection selection) {
-  return selection == ParameterSelection::kPaper ? "paper" : "cv";
+  switch (selection) {
+    case ParameterSelection::kPaper:
+      return "paper";
+    case ParameterSelection::kCrossValidation:
+      return "cv";
+    case ParameterSelection::kPrior:
+      return "prior";
+  }
+  return "?";
 }
 
 bool parseParameterSelection(const std::string& text, ParameterSelection* out) {
@@ -125,6 +209,8 @@ bool parseParameterSelection(const std::string& text, ParameterSelection* out) {
     *out = ParameterSelection::kPaper;
   } else if (text == "cv") {
     *out = ParameterSelection::kCrossValidation;
+  } else if (text == "prior") {
+    *out = ParameterSelection::kPrior;
   } else {
     return false;
   }
@@ -137,6 +223,10 @@ void CalibrationRunOptions::validate() const {
   if (!(redundancy_condition > 1.0)) {
     throw InputError("the redundancy condition number must be above 1");
   }
+  if (!(prior_length_sigma_mm > 0.0 && std::isfinite(prior_length_sigma_mm) &&
+        prior_angle_sigma_rad > 0.0 && std::isfinite(prior_angle_sigma_rad))) {
+    throw InputError("the prior's standard deviations must be positive and finite");
+  }
 }
 
 CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet& data,
@@ -148,6 +238,9 @@ CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet&
       initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
   if (options.selection == ParameterSelection::kCrossValidation) {
     return runSelection(model, data, candidates, options, start);
+  }
+  if (options.selection == ParameterSelection::kPrior) {
+    return runPrior(model, data, candidates, options, start);
   }
   return runPaperRule(model, data, candidates, options, start);
 }
