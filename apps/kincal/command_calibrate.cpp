@@ -257,6 +257,10 @@ CalibrationRun solveProblem(const CalibrateOptions& o, const KinematicModel& mod
     return run;
   }
   const CalibrationRunOptions run_options = runOptionsFrom(o, analysis_options);
+  if (run_options.selection == ParameterSelection::kPrior && o.solver != "kincal") {
+    throw InputError("--select prior needs --solver kincal: the Ceres comparator solves plain "
+                     "least squares, without the prior");
+  }
   if (run_options.selection == ParameterSelection::kCrossValidation) {
     run = runCalibration(model, data, candidates, run_options, start);
     if (o.solver != "kincal" && run.selection && run.selection->ok) {
@@ -796,8 +800,10 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--select", o->select,
                   "How the parameter set is chosen: cv (the prefix of the elimination path with "
-                  "the lowest estimated held-out error, against the paper's set) or paper "
-                  "(remove while k(J) > --threshold)")
+                  "the lowest estimated held-out error, against the paper's set), paper "
+                  "(remove while k(J) > --threshold) or prior (keep every parameter but exact "
+                  "redundancies, with a Gaussian prior of +-1 mm / +-1 mrad or the model's "
+                  "prior_sigma)")
       ->capture_default_str();
   sub->add_flag("--no-reanalyze", o->no_reanalyze,
                 "Keep the identifiable set found at the nominal geometry (no second stage)");
