@@ -81,6 +81,9 @@ std::vector<double> priorSigmas(const KinematicModel& model, double length_sigma
 /// Analyses `candidates` on the poses of `data`, identifies the identifiable ones, and, when
 /// asked, repeats the analysis at the estimate; or, with kCrossValidation, selects the set
 /// (selectModel) and solves it. Starts from `initial_error` (zero when empty).
+/// Parameters a candidate set leaves out stay at `initial_error`: with kCrossValidation, pass
+/// the nominal start (zero), not an earlier fit, or every candidate inherits that fit's values
+/// and the smallest set looks best.
 CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet& data,
                               const std::vector<int>& candidates,
                               const CalibrationRunOptions& options,
