@@ -88,6 +88,8 @@ add_library(kincal
   src/identify/constraint_identifiability.cpp
   src/identify/constraint_calibration.cpp
   src/identify/constraint_validation.cpp
+  src/identify/constraint_selection.cpp
+  src/identify/constraint_pipeline.cpp
   src/identify/calibration_pipeline.cpp
   src/identify/prior_widths.cpp
   src/identify/ceres_calibration.cpp

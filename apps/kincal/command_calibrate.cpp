@@ -804,10 +804,24 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
   });
   return [o, constraints] {
     if (!constraintPathRequested(*constraints)) return runCalibrate(*o);
-    return runConstraintCalibration(
-        *constraints, {o->model, o->output, o->json, o->export_urdf, o->urdf, o->threshold,
-                       o->solver_options.max_iterations, o->free, o->fixed, o->cross_validate,
-                       o->data, toCsvOptions(o->csv)});
+    SharedCalibrateInputs shared;
+    shared.model = o->model;
+    shared.output = o->output;
+    shared.json = o->json;
+    shared.export_urdf = o->export_urdf;
+    shared.urdf = o->urdf;
+    shared.threshold = o->threshold;
+    shared.max_iterations = o->solver_options.max_iterations;
+    shared.free = o->free;
+    shared.fixed = o->fixed;
+    shared.cross_validate = o->cross_validate;
+    shared.data = o->data;
+    shared.csv = toCsvOptions(o->csv);
+    shared.select = o->select;
+    shared.report = o->report;
+    shared.no_report = o->no_report;
+    shared.command_line = o->command_line;
+    return runConstraintCalibration(*constraints, shared);
   };
 }
 

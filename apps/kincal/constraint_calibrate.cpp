@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 
 #include "cli_support.hpp"
 #include "kincal/identify/constraint_calibration.hpp"
+#include "kincal/identify/constraint_pipeline.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
 #include "kincal/identify/constraint_validation.hpp"
 #include "kincal/input_error.hpp"
@@ -182,6 +184,28 @@ void printCompliance(const ConstraintCalibrationResult& r, const KinematicModel&
   }
 }
 
+void printInputs(const KinematicModel& model, const ConstraintSet& all,
+                 const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
+  if (!all.tracker.measurements.empty()) {
+    fmt::print("tracker {}: {} measurements fitted together with the constraint rows\n",
+               shared.data, all.tracker.size());
+  }
+  fmt::print("model {}: {} parameters; sockets {}: {} tool positions, {} groups, {} "
+             "configurations, {} known distances\n",
+             model.name, parameterCount(model), o.sockets.empty() ? o.groups : o.sockets,
+             toolPositions(all).size(), all.groups.size(), configurationCount(all),
+             all.distances.size());
+}
+
+/// The Markdown report's folder: --report, else the output without .yaml and "-report"; empty
+/// with --no-report.
+std::string reportFolder(const SharedCalibrateInputs& shared) {
+  if (shared.no_report) return "";
+  if (!shared.report.empty()) return shared.report;
+  if (shared.output.empty()) return "";
+  return std::filesystem::path(shared.output).replace_extension("").string() + "-report";
+}
+
 }  // namespace
 
 void addConstraintOptions(CLI::App* command, ConstraintCliOptions* o) {
@@ -234,110 +258,126 @@ ConstraintSet readConstraints(const ConstraintCliOptions& o, const KinematicMode
   return set;
 }
 
-int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
-  const KinematicModel model = loadModelForCli(shared.model, shared.urdf);
-  ConstraintSet all = readConstraints(o, model);
-  if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
-  validateConstraintSet(all, model);
-  checkTrainPositions(all, o.train);
-  const GravityModel gravity = complianceGravity(o, shared, all);
-  requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
-  const ConstraintSet train = o.train.empty() ? all : selectPositions(all, o.train, true);
-  const ConstraintSet test = o.train.empty() ? ConstraintSet() : selectPositions(all, o.train, false);
-  if (!all.tracker.measurements.empty()) {
-    fmt::print("tracker {}: {} measurements fitted together with the constraint rows\n",
-               shared.data, all.tracker.size());
+namespace {
+
+/// The run's settings from the command line.
+ConstraintRunOptions runOptions(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared,
+                                const GravityModel& gravity) {
+  ConstraintRunOptions run;
+  run.rule = parseConstraintRule(shared.select, "--select");
+  run.condition_threshold = shared.threshold;
+  run.solver.max_iterations = shared.max_iterations;
+  run.solver.outlier_factor = o.outlier_factor;
+  run.solver.compliance_gravity = gravity;
+  run.validate();
+  return run;
+}
+
+void printRun(const ConstraintRun& run, const ConstraintRunOptions& options) {
+  for (const std::string& w : run.analysis.warnings) fmt::print("{}\n", w);
+  fmt::print("{}", describeIdentifiability(run.analysis.analysis, run.analysis_threshold));
+  if (run.selection) {
+    fmt::print("parameter choice (--select cv), cross-validated by {}:\n", run.selection->split);
+    for (size_t i = 0; i < run.selection->candidates.size(); ++i) {
+      const ConstraintPriorCandidate& c = run.selection->candidates[i];
+      const std::string against =
+          i == 0 ? std::string(45, ' ')
+                 : fmt::format("   better than the narrower by {:+.4f} +- {:.4f} mm",
+                               c.improvement_mm, c.standard_error_mm);
+      fmt::print("  prior {:6g} x tolerance   held-out {:.4f} mm{}{}\n", c.prior_scale, c.cv_mm,
+                 against, c.chosen ? "   <- chosen" : "");
+    }
+    fmt::print("  {}\n", run.selection->description);
+  } else if (run.prior_scale > 0.0) {
+    fmt::print("parameter choice (--select prior): every parameter above, prior of the "
+               "tolerance ({:g} mm, {:g} mrad)\n",
+               options.tolerance_length_mm, options.tolerance_angle_rad * 1e3);
   }
-  fmt::print("model {}: {} parameters; sockets {}: {} tool positions, {} groups, {} "
-             "configurations, {} known distances\n",
-             model.name, parameterCount(model), o.sockets.empty() ? o.groups : o.sockets, toolPositions(all).size(),
-             all.groups.size(), configurationCount(all), all.distances.size());
-
-  IdentifiabilityOptions analysis_options;
-  analysis_options.condition_threshold = shared.threshold;
-  analysis_options.scaling = ColumnScaling::kUnitNorm;
-  analysis_options.validate();
-  const std::vector<int> candidates = chooseCandidates(model, shared.free, shared.fixed);
-  const Eigen::VectorXd start = constraintClosedFormStart(model, train);
-  const ConstraintIdentifiability analysis =
-      analyzeConstraintIdentifiability(model, train, candidates, analysis_options, start);
-  for (const std::string& w : analysis.warnings) fmt::print("{}\n", w);
-  fmt::print("{}", describeIdentifiability(analysis.analysis, shared.threshold));
-
-  ConstraintCalibrationOptions solver;
-  solver.max_iterations = shared.max_iterations;
-  solver.outlier_factor = o.outlier_factor;
-  solver.compliance_gravity = gravity;
-  const ConstraintCalibrationResult result =
-      calibrateConstraints(model, train, analysis.analysis.identifiable, solver, start);
+  const ConstraintCalibrationResult& result = run.result;
   fmt::print("solver: {} after {} iterations: {}\n", statusName(result.status), result.iterations,
              result.message);
-  if (!result.usable()) {
-    fmt::print(stderr, "kincal: the calibration must not be used: {}\n", result.message);
-    return kExitNumerical;
+}
+
+/// The held-out rows under the training outlier rule: what MUKCa-style figures (outliers
+/// removed before the metric) compare with.
+void heldOutWithoutOutliers(const KinematicModel& model, const ConstraintSet& test,
+                            const ConstraintCalibrationResult& result, double factor,
+                            nlohmann::json* doc) {
+  std::vector<std::string> removed;
+  const ConstraintSet kept =
+      withoutOutliers(model, test, result.error, result.compliance, factor, &removed);
+  const ConsistencyReport kept_after = constraintConsistency(
+      model, deflectedConstraintSet(model, kept, result.compliance), result.error);
+  fmt::print("  held out, the same outlier rule ({} of {} configurations set aside):\n",
+             removed.size(), configurationCount(test));
+  for (const PositionConsistency& p : kept_after.positions) {
+    fmt::print("  test*  {:<16} {:>3} configs  consistency {:6.3f} mm\n", p.position,
+               p.configurations, p.mean_mm);
   }
-  printCompliance(result, model);
+  fmt::print("  test*  {:<16} {:>3} configs  consistency {:6.3f} mm (mean over positions "
+             "{:.3f})\n",
+             "all", configurationCount(kept), kept_after.mean_mm, kept_after.position_mean_mm);
+  (*doc)["test_without_outliers"] = toJson(kept_after);
+  (*doc)["test_outliers"] = removed;
+}
+
+/// The consistency before and after, trained and held out, printed and in `doc`.
+struct ConsistencyFigures {
+  ConsistencyReport train_before, train_after, test_before, test_after;
+};
+
+ConsistencyFigures consistencyFigures(const KinematicModel& model, const ConstraintSet& train,
+                                      const ConstraintSet& test, const ConstraintCliOptions& o,
+                                      const ConstraintCalibrationResult& result,
+                                      nlohmann::json* doc) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
   // The calibrated figures see the joints where the fitted compliance puts them.
   const auto real = [&](const ConstraintSet& set) {
     return deflectedConstraintSet(model, set, result.compliance);
   };
-  const ConsistencyReport train_before = constraintConsistency(model, train, zero);
-  const ConsistencyReport train_after = constraintConsistency(model, real(train), result.error);
+  ConsistencyFigures f;
+  f.train_before = constraintConsistency(model, train, zero);
+  f.train_after = constraintConsistency(model, real(train), result.error);
   const ConsistencyReport fitted_after =
       constraintConsistency(model, real(result.fitted), result.error);
   fmt::print("consistency error, nominal -> calibrated:\n");
-  printTable("train", train_before, train_after);
+  printTable("train", f.train_before, f.train_after);
   if (!result.outliers.empty()) {
     fmt::print("  train without the {} outliers: {:.3f} mm\n", result.outliers.size(),
                fitted_after.mean_mm);
   }
-  nlohmann::json doc = {{"model", model.name},
-                        {"sockets", o.sockets.empty() ? o.groups : o.sockets},
-                        {"train_positions", toolPositions(train)},
-                        {"identifiability", toJson(analysis)},
-                        {"calibration", toJson(result, model)},
-                        {"train", accuracyJson(train_before, train_after)},
-                        {"train_without_outliers", toJson(fitted_after)}};
-  ConsistencyReport test_before, test_after;
-  if (!test.groups.empty()) {
-    test_before = constraintConsistency(model, test, zero);
-    test_after = constraintConsistency(model, real(test), result.error);
-    printTable("test", test_before, test_after);
-    doc["test_positions"] = toolPositions(test);
-    doc["test"] = accuracyJson(test_before, test_after);
-    if (o.outlier_factor > 0.0) {
-      // The same rule on the held-out rows, at the calibrated model: what MUKCa-style figures
-      // (outliers removed before the metric) compare with.
-      std::vector<std::string> removed;
-      const ConstraintSet kept =
-          withoutOutliers(model, test, result.error, result.compliance, o.outlier_factor, &removed);
-      const ConsistencyReport kept_after = constraintConsistency(model, real(kept), result.error);
-      fmt::print("  held out, the same outlier rule ({} of {} configurations set aside):\n",
-                 removed.size(), configurationCount(test));
-      for (const PositionConsistency& p : kept_after.positions) {
-        fmt::print("  test*  {:<16} {:>3} configs  consistency {:6.3f} mm\n", p.position,
-                   p.configurations, p.mean_mm);
-      }
-      fmt::print("  test*  {:<16} {:>3} configs  consistency {:6.3f} mm (mean over positions "
-                 "{:.3f})\n",
-                 "all", configurationCount(kept), kept_after.mean_mm, kept_after.position_mean_mm);
-      doc["test_without_outliers"] = toJson(kept_after);
-      doc["test_outliers"] = removed;
-    }
-  }
-  if (const auto cv_options = crossValidation(shared.cross_validate, train)) {
-    ConstraintCrossValidationOptions cvo = *cv_options;
-    cvo.analysis = analysis_options;
-    cvo.solver = solver;
-    const ConstraintCrossValidation cv = crossValidateConstraints(model, train, candidates, cvo);
-    fmt::print("cross-validation by {} ({} folds{}): held-out error {:.3f} -> {:.3f} mm\n",
-               cvo.split == ConstraintSplit::kByToolPosition ? "tool position" : "configuration",
-               cv.folds.size(),
-               cv.unusable_folds > 0 ? fmt::format(", {} unusable", cv.unusable_folds) : "",
-               cv.mean_before_mm, cv.mean_after_mm);
-    doc["cross_validation"] = toJson(cv);
-  }
+  (*doc)["train"] = accuracyJson(f.train_before, f.train_after);
+  (*doc)["train_without_outliers"] = toJson(fitted_after);
+  if (test.groups.empty()) return f;
+  f.test_before = constraintConsistency(model, test, zero);
+  f.test_after = constraintConsistency(model, real(test), result.error);
+  printTable("test", f.test_before, f.test_after);
+  (*doc)["test_positions"] = toolPositions(test);
+  (*doc)["test"] = accuracyJson(f.test_before, f.test_after);
+  if (o.outlier_factor > 0.0) heldOutWithoutOutliers(model, test, result, o.outlier_factor, doc);
+  return f;
+}
+
+/// --cross-validate: the whole procedure repeated per fold, at the chosen prior.
+void crossValidate(const KinematicModel& model, const ConstraintSet& train,
+                   const std::vector<int>& candidates, const ConstraintRun& run,
+                   const std::string& text, nlohmann::json* doc) {
+  const auto asked = crossValidation(text, train);
+  if (!asked) return;
+  const ConstraintCrossValidationOptions cvo = run.crossValidationOptions(asked->split, asked->folds);
+  const ConstraintCrossValidation cv = crossValidateConstraints(model, train, candidates, cvo);
+  fmt::print("cross-validation by {} ({} folds{}): held-out error {:.3f} -> {:.3f} mm\n",
+             cvo.split == ConstraintSplit::kByToolPosition ? "tool position" : "configuration",
+             cv.folds.size(),
+             cv.unusable_folds > 0 ? fmt::format(", {} unusable", cv.unusable_folds) : "",
+             cv.mean_before_mm, cv.mean_after_mm);
+  (*doc)["cross_validation"] = toJson(cv);
+}
+
+/// The model, the JSON, the URDF, the figure and the Markdown report.
+void writeOutputs(const KinematicModel& model, const ConstraintCliOptions& o,
+                  const SharedCalibrateInputs& shared, const ConstraintCalibrationResult& result,
+                  const ConsistencyFigures& f, const nlohmann::json& doc) {
   const KinematicModel calibrated = withCorrections(model, result.error);
   if (!result.compliance_joints.empty() && (!shared.output.empty() || !shared.export_urdf.empty())) {
     fmt::print("note: the model file and the URDF hold the calibrated geometry; the joint "
@@ -350,7 +390,46 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
     urdf.tcp_link = "ball_link";
     writeUrdf(calibrated, shared.export_urdf, urdf);
   }
-  if (!o.figure.empty()) drawFigure(o.figure, train_before, train_after, test_before, test_after);
+  if (!o.figure.empty()) {
+    drawFigure(o.figure, f.train_before, f.train_after, f.test_before, f.test_after);
+  }
+  const std::string folder = reportFolder(shared);
+  // REPORT-WIRING
+}
+
+}  // namespace
+
+int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
+  const KinematicModel model = loadModelForCli(shared.model, shared.urdf);
+  ConstraintSet all = readConstraints(o, model);
+  if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
+  validateConstraintSet(all, model);
+  checkTrainPositions(all, o.train);
+  const GravityModel gravity = complianceGravity(o, shared, all);
+  const ConstraintRunOptions options = runOptions(o, shared, gravity);
+  requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
+  const ConstraintSet train = o.train.empty() ? all : selectPositions(all, o.train, true);
+  const ConstraintSet test = o.train.empty() ? ConstraintSet() : selectPositions(all, o.train, false);
+  printInputs(model, all, o, shared);
+
+  const std::vector<int> candidates = chooseCandidates(model, shared.free, shared.fixed);
+  const ConstraintRun run = kincal::runConstraintCalibration(model, train, candidates, options);
+  printRun(run, options);
+  const ConstraintCalibrationResult& result = run.result;
+  if (!result.usable()) {
+    fmt::print(stderr, "kincal: the calibration must not be used: {}\n", result.message);
+    return kExitNumerical;
+  }
+  printCompliance(result, model);
+  nlohmann::json doc = {{"model", model.name},
+                        {"sockets", o.sockets.empty() ? o.groups : o.sockets},
+                        {"train_positions", toolPositions(train)},
+                        {"identifiability", toJson(run.analysis)},
+                        {"selection", selectionJson(run, options)},
+                        {"calibration", toJson(result, model)}};
+  const ConsistencyFigures figures = consistencyFigures(model, train, test, o, result, &doc);
+  crossValidate(model, train, candidates, run, shared.cross_validate, &doc);
+  writeOutputs(model, o, shared, result, figures, doc);
   return kExitOk;
 }
 

@@ -39,6 +39,10 @@ struct SharedCalibrateInputs {
   std::string cross_validate = "auto";
   std::string data;  ///< tracker measurements fitted together with the constraint rows (or empty)
   CsvOptions csv;
+  std::string select = "cv";  ///< --select: cv, prior or paper (constraint_pipeline.hpp)
+  std::string report;         ///< the Markdown report's folder (empty: from the output)
+  bool no_report = false;
+  std::string command_line;   ///< as typed, for the report
 };
 
 /// Adds --sockets, --socket-distance, --distance-sigma-mm, --contact-sigma-mm, --train,

@@ -43,6 +43,8 @@
 #include "kincal/identify/constraint_calibration.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
 #include "kincal/identify/constraint_validation.hpp"
+#include "kincal/identify/constraint_selection.hpp"
+#include "kincal/identify/constraint_pipeline.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/identify/frame_registration.hpp"
 #include "kincal/identify/identifiability.hpp"

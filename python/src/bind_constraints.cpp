@@ -11,6 +11,7 @@
 #include "bindings.hpp"
 #include "kincal/identify/constraint_calibration.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/identify/constraint_pipeline.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/socket_data.hpp"
 #include "kincal/io/urdf.hpp"
@@ -26,6 +27,7 @@ struct SocketSettings {
   std::vector<std::string> train;
   double outliers = 0.0;
   double threshold = 100.0;
+  std::string select = "cv";
   std::optional<std::string> joint_compliance;  ///< URDF with the link masses
   std::optional<std::string> urdf_base, urdf_tip;
   std::string angle_unit = "rad";
@@ -71,26 +73,20 @@ py::object calibrateSockets(const KinematicModel& model, const std::string& sock
   const ConstraintSet train = s.train.empty() ? all : selectPositions(all, s.train, true);
   const ConstraintSet test =
       s.train.empty() ? ConstraintSet() : selectPositions(all, s.train, false);
-  IdentifiabilityOptions analysis_options;
-  analysis_options.condition_threshold = s.threshold;
-  analysis_options.scaling = ColumnScaling::kUnitNorm;
-  analysis_options.validate();
-  ConstraintCalibrationOptions solver;
-  solver.max_iterations = s.max_iterations;
-  solver.outlier_factor = s.outliers;
-  solver.compliance_gravity = gravity;
-  solver.validate();
+  ConstraintRunOptions options;
+  options.rule = parseConstraintRule(s.select, "select");
+  options.condition_threshold = s.threshold;
+  options.solver.max_iterations = s.max_iterations;
+  options.solver.outlier_factor = s.outliers;
+  options.solver.compliance_gravity = gravity;
+  options.validate();
 
-  ConstraintIdentifiability analysis;
-  ConstraintCalibrationResult result;
-  Eigen::VectorXd start;
+  ConstraintRun run;
   {
     py::gil_scoped_release release;
-    start = constraintClosedFormStart(model, train);
-    analysis = analyzeConstraintIdentifiability(model, train, defaultFreeParameters(model),
-                                                analysis_options, start);
-    result = calibrateConstraints(model, train, analysis.analysis.identifiable, solver, start);
+    run = runConstraintCalibration(model, train, defaultFreeParameters(model), options);
   }
+  const ConstraintCalibrationResult& result = run.result;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
   const auto real = [&](const ConstraintSet& set) {
     return deflectedConstraintSet(model, set, result.compliance);
@@ -99,7 +95,8 @@ py::object calibrateSockets(const KinematicModel& model, const std::string& sock
                            {"model", model.name},
                            {"sockets", sockets},
                            {"train_positions", toolPositions(train)},
-                           {"identifiability", toJson(analysis)},
+                           {"identifiability", toJson(run.analysis)},
+                           {"selection", selectionJson(run, options)},
                            {"calibration", toJson(result, model)}};
   py::dict arrays;
   arrays["usable"] = result.usable();
@@ -130,7 +127,8 @@ void bindConstraints(py::module_& m) {
       "calibrate_sockets",
       [](const KinematicModel& model, const std::string& sockets,
          std::optional<double> socket_distance_mm, const std::vector<std::string>& train,
-         double outliers, double threshold, std::optional<std::string> joint_compliance,
+         double outliers, double threshold, const std::string& select,
+         std::optional<std::string> joint_compliance,
          std::optional<std::string> urdf_base, std::optional<std::string> urdf_tip,
          const std::string& angle_unit, double contact_sigma_mm, double distance_sigma_mm,
          int max_iterations) {
@@ -139,6 +137,7 @@ void bindConstraints(py::module_& m) {
         s.train = train;
         s.outliers = outliers;
         s.threshold = threshold;
+        s.select = select;
         s.joint_compliance = std::move(joint_compliance);
         s.urdf_base = std::move(urdf_base);
         s.urdf_tip = std::move(urdf_tip);
@@ -150,7 +149,7 @@ void bindConstraints(py::module_& m) {
       },
       py::arg("model"), py::arg("sockets"), py::kw_only(),
       py::arg("socket_distance_mm") = py::none(), py::arg("train") = std::vector<std::string>(),
-      py::arg("outliers") = 0.0, py::arg("threshold") = 100.0,
+      py::arg("outliers") = 0.0, py::arg("threshold") = 100.0, py::arg("select") = "cv",
       py::arg("joint_compliance") = py::none(), py::arg("urdf_base") = py::none(),
       py::arg("urdf_tip") = py::none(), py::arg("angle_unit") = "rad",
       py::arg("contact_sigma_mm") = kDefaultContactSigma_mm, py::arg("distance_sigma_mm") = 0.1,
@@ -161,8 +160,10 @@ sockets: a folder of tool positions, each with hole_<k>.csv files (one configura
 joint values in angle_unit), or one tool position's folder. socket_distance_mm: the known
 distance between consecutive sockets (None: no length reference). train: the tool positions
 to fit (empty: all); the others are held out and reported as `test`. outliers: 0 (none) or the
-factor on the median distance of one outlier pass. threshold: the condition-number limit of
-the identifiability analysis. joint_compliance: the path of a URDF whose links carry
+factor on the median distance of one outlier pass. select: how the parameters are chosen, as
+the program's --select: "cv" (every parameter but exact redundancies, with a Gaussian prior of
+the tolerance, widened while the cross-validation says so), "prior" (the tolerance, no choice)
+or "paper" (removed while the condition number is above threshold). joint_compliance: the path of a URDF whose links carry
 <inertial> masses (imported with urdf_base, urdf_tip, as the model was): each joint's
 compliance under gravity (rad/(N m)) is fitted with the geometry. Returns a
 SocketCalibration record: usable, status, errors (parameter errors, mm, rad), compliance

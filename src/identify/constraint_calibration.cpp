@@ -87,6 +87,19 @@ ConstraintResiduals residualsAt(const KinematicModel& model, const ConstraintSet
   return constraintResiduals(model, set, x.head(u.params), c, jacobian);
 }
 
+/// The prior's width of parameter k (mm, rad; infinite or zero: none).
+double priorSigma(const KinematicModel& model, const ConstraintCalibrationOptions& options,
+                  int k) {
+  if (!options.prior_sigma.empty()) return options.prior_sigma[static_cast<size_t>(k)];
+  return model.chain[static_cast<size_t>(k)].isRotation() ? options.prior_angle_rad
+                                                          : options.prior_length_mm;
+}
+
+bool hasPrior(const ConstraintCalibrationOptions& options) {
+  return !options.prior_sigma.empty() || options.prior_length_mm > 0.0 ||
+         options.prior_angle_rad > 0.0;
+}
+
 /// The residuals with, when asked for, one prior row per parameter: (error - start) / prior
 /// sigma, which keeps a parameter the data barely see near where the fit started (the nominal
 /// model with the closed-form TCP offset). The compliances have no prior.
@@ -95,7 +108,7 @@ ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& 
                               const ConstraintCalibrationOptions& options,
                               const Eigen::VectorXd& start) {
   ConstraintResiduals r = residualsAt(model, set, x, u, true);
-  if (options.prior_length_mm <= 0.0 && options.prior_angle_rad <= 0.0) return r;
+  if (!hasPrior(options)) return r;
   const Eigen::Index rows = r.values.size();
   const Eigen::Index extra = static_cast<Eigen::Index>(u.columns.size());
   r.values.conservativeResize(rows + extra);
@@ -105,10 +118,8 @@ ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& 
     const int k = u.columns[static_cast<size_t>(c)];
     double weight = 0.0;
     if (k < u.params) {
-      const double sigma = model.chain[static_cast<size_t>(k)].isRotation()
-                               ? options.prior_angle_rad
-                               : options.prior_length_mm;
-      weight = sigma > 0.0 ? 1.0 / sigma : 0.0;
+      const double sigma = priorSigma(model, options, k);
+      weight = sigma > 0.0 && std::isfinite(sigma) ? 1.0 / sigma : 0.0;
     }
     r.values[rows + c] = weight * (x[k] - start[k]);
     r.jacobian(rows + c, k) = weight;
@@ -118,6 +129,7 @@ ConstraintResiduals withPrior(const KinematicModel& model, const ConstraintSet& 
 
 /// Standard errors at the solution (see ConstraintCalibrationResult::standard_errors).
 void addStandardErrors(const KinematicModel& model, const ConstraintSet& set, const Unknowns& u,
+                       const ConstraintCalibrationOptions& options, const Eigen::VectorXd& start,
                        const Eigen::VectorXd& x, ConstraintCalibrationResult* r) {
   r->standard_errors = Eigen::VectorXd::Constant(parameterCount(model), std::nan(""));
   r->compliance_standard_errors = Eigen::VectorXd::Constant(jointCount(model), std::nan(""));
@@ -125,8 +137,9 @@ void addStandardErrors(const KinematicModel& model, const ConstraintSet& set, co
   r->degrees_of_freedom = constraintRowCount(set) - 3 * static_cast<int>(set.groups.size()) -
                           static_cast<int>(p);
   if (r->degrees_of_freedom <= 0) return;
-  const ConstraintResiduals at = residualsAt(model, set, x, u, true);
-  const double s2 = at.values.squaredNorm() / r->degrees_of_freedom;
+  const ConstraintResiduals at = withPrior(model, set, x, u, options, start);
+  const double s2 =
+      at.values.head(constraintRowCount(set)).squaredNorm() / r->degrees_of_freedom;
   Eigen::VectorXd scales;
   const Eigen::MatrixXd Js = scaledColumns(selectedColumns(at.jacobian, u.columns), &scales);
   const Eigen::MatrixXd covariance_scaled =
@@ -271,6 +284,12 @@ void ConstraintCalibrationOptions::validate() const {
   if (!(prior_length_mm >= 0.0) || !(prior_angle_rad >= 0.0)) {
     throw InputError("prior sigmas must be 0 (none) or positive");
   }
+  for (double sigma : prior_sigma) {
+    if (!(sigma > 0.0)) {
+      throw InputError(fmt::format("prior sigma {}: expected a positive width (infinite: none)",
+                                   sigma));
+    }
+  }
   if (!(compliance_torque_fraction > 0.0 && compliance_torque_fraction <= 1.0)) {
     throw InputError(fmt::format("compliance_torque_fraction {}: expected a number in (0, 1]",
                                  compliance_torque_fraction));
@@ -361,6 +380,11 @@ ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
                                                  const ConstraintCalibrationOptions& options,
                                                  const Eigen::VectorXd& initial_error) {
   options.validate();
+  if (!options.prior_sigma.empty() &&
+      options.prior_sigma.size() != static_cast<size_t>(parameterCount(model))) {
+    throw InputError(fmt::format("{} prior widths for the {} parameters of the model",
+                                 options.prior_sigma.size(), parameterCount(model)));
+  }
   ConstraintCalibrationResult r;
   r.parameters = parameters;
   r.error = initial_error.size() == 0 ? Eigen::VectorXd::Zero(parameterCount(model)) : initial_error;
@@ -397,13 +421,13 @@ ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
   storeUnknowns(model, x, u, &r);
   if (!r.usable()) return r;
   if (options.outlier_factor == 0.0) {
-    addStandardErrors(model, set, u, x, &r);
+    addStandardErrors(model, set, u, options, start, x, &r);
     return r;
   }
   r.fitted = withoutOutliers(model, set, r.error, r.compliance, options.outlier_factor,
                              &r.outliers);
   if (r.outliers.empty()) {
-    addStandardErrors(model, set, u, x, &r);
+    addStandardErrors(model, set, u, options, start, x, &r);
     return r;
   }
   const double first_cost = r.initial_cost;
@@ -414,7 +438,7 @@ ConstraintCalibrationResult calibrateConstraints(const KinematicModel& model,
   r.iterations += first_iterations;
   r.message += fmt::format(" ({} outlier configuration{} set aside, then refitted)",
                            r.outliers.size(), r.outliers.size() == 1 ? "" : "s");
-  if (r.usable()) addStandardErrors(model, r.fitted, u, x, &r);
+  if (r.usable()) addStandardErrors(model, r.fitted, u, options, start, x, &r);
   return r;
 }
 

@@ -2,7 +2,10 @@
 
 #include <fmt/core.h>
 
+#include <cmath>
+
 #include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/identify/prior_widths.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/measure/constraint_compliance.hpp"
 #include "kincal/measure/constraint_metrics.hpp"
@@ -19,29 +22,48 @@ ConstraintCalibrationResult fitFold(const KinematicModel& model, const Constrain
   const Eigen::VectorXd start = constraintClosedFormStart(model, train);
   const ConstraintIdentifiability a =
       analyzeConstraintIdentifiability(model, train, candidates, o.analysis, start);
+  ConstraintCalibrationOptions solver = o.solver;
+  if (o.prior_scale > 0.0) {
+    solver.prior_sigma = constraintPriorSigmas(model, a.analysis, o.prior_scale,
+                                               o.tolerance_length_mm, o.tolerance_angle_rad);
+  }
   ConstraintCalibrationResult r =
-      calibrateConstraints(model, train, a.analysis.identifiable, o.solver, start);
+      calibrateConstraints(model, train, a.analysis.identifiable, solver, start);
   *parameters = static_cast<int>(r.parameters.size() + r.compliance_joints.size());
   if (!r.usable()) r.error.resize(0);
   return r;
 }
 
-/// Mean distance (mm) of the held-out configurations from the centroid of their group's
-/// training configurations.
-double heldOutDistance_mm(const KinematicModel& model, const ConstraintSet& train,
-                          const ConstraintSet& test, const Eigen::VectorXd& error) {
-  double sum = 0.0;
-  int n = 0;
+/// The distance (mm) of each held-out configuration from the centroid of its group's training
+/// configurations.
+std::vector<double> heldOutDistances_mm(const KinematicModel& model, const ConstraintSet& train,
+                                        const ConstraintSet& test, const Eigen::VectorXd& error) {
+  std::vector<double> out;
   for (size_t g = 0; g < test.groups.size(); ++g) {
     if (test.groups[g].configurations.empty() || test.groups[g].kind != ConstraintKind::kFixedPoint) {
       continue;
     }
     const Eigen::Vector3d centre = groupPoints(model, train.groups[g], error).rowwise().mean();
     const Eigen::Matrix3Xd P = groupPoints(model, test.groups[g], error);
-    sum += (P.colwise() - centre).colwise().norm().sum();
-    n += static_cast<int>(P.cols());
+    const Eigen::VectorXd d = (P.colwise() - centre).colwise().norm().transpose();
+    out.insert(out.end(), d.data(), d.data() + d.size());
   }
-  return n > 0 ? sum / n : 0.0;
+  return out;
+}
+
+double mean(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+}
+
+/// Every configuration's distance (mm) from its group's centroid, or from its plane.
+std::vector<double> consistencyDistances_mm(const ConsistencyReport& report) {
+  std::vector<double> out;
+  for (const GroupConsistency& g : report.groups) {
+    for (double v : g.row_mm) out.push_back(std::abs(v));
+  }
+  return out;
 }
 
 void splitByConfiguration(const ConstraintSet& set, int folds, int fold, ConstraintSet* train,
@@ -82,9 +104,23 @@ void summarise(ConstraintCrossValidation* cv) {
 
 }  // namespace
 
+std::vector<double> constraintPriorSigmas(const KinematicModel& model,
+                                          const IdentifiabilityResult& analysis, double scale,
+                                          double tolerance_length_mm, double tolerance_angle_rad) {
+  std::vector<double> sigma =
+      priorSigmas(model, scale * tolerance_length_mm, scale * tolerance_angle_rad);
+  widenForRedundancies(analysis.steps, sigma);
+  return sigma;
+}
+
 void ConstraintCrossValidationOptions::validate() const {
   if (split == ConstraintSplit::kByConfiguration && folds < 2) {
     throw InputError(fmt::format("cross-validation by configuration: {} folds; expected at least 2", folds));
+  }
+  if (!(prior_scale >= 0.0) || !(tolerance_length_mm > 0.0) || !(tolerance_angle_rad > 0.0)) {
+    throw InputError(fmt::format("constraint prior: scale {} (expected 0 or more), tolerances "
+                                 "{} mm and {} rad (expected positive)",
+                                 prior_scale, tolerance_length_mm, tolerance_angle_rad));
   }
   analysis.validate();
   solver.validate();
@@ -112,9 +148,10 @@ ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
       fold.usable = r.error.size() > 0;
       fold.before_mm = constraintConsistency(model, test, zero).mean_mm;
       if (fold.usable) {
-        fold.after_mm =
-            constraintConsistency(model, deflectedConstraintSet(model, test, r.compliance), r.error)
-                .mean_mm;
+        const ConsistencyReport after =
+            constraintConsistency(model, deflectedConstraintSet(model, test, r.compliance), r.error);
+        fold.after_mm = after.mean_mm;
+        fold.errors_mm = consistencyDistances_mm(after);
       }
       addFold(&cv, fold);
     }
@@ -134,11 +171,12 @@ ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
       }
       const ConstraintCalibrationResult r = fitFold(model, train, candidates, o, &fold.parameters);
       fold.usable = r.error.size() > 0;
-      fold.before_mm = heldOutDistance_mm(model, train, test, zero);
+      fold.before_mm = mean(heldOutDistances_mm(model, train, test, zero));
       if (fold.usable) {
-        fold.after_mm = heldOutDistance_mm(model, deflectedConstraintSet(model, train, r.compliance),
-                                           deflectedConstraintSet(model, test, r.compliance),
-                                           r.error);
+        fold.errors_mm = heldOutDistances_mm(model, deflectedConstraintSet(model, train, r.compliance),
+                                             deflectedConstraintSet(model, test, r.compliance),
+                                             r.error);
+        fold.after_mm = mean(fold.errors_mm);
       }
       addFold(&cv, fold);
     }

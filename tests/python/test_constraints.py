@@ -18,7 +18,8 @@ def test_simulated_sockets_recover_the_held_out_positions(cli, tmp_path):
         "4", "--socket-configurations", "15", "--seed", "4")
     model = kincal.load_model("irb140")
     r = kincal.calibrate_sockets(model, str(tmp_path / "sockets"), socket_distance_mm=50.0,
-                                 train=["position_1", "position_2"], threshold=1e5)
+                                 train=["position_1", "position_2"], threshold=1e5,
+                                 select="paper")
     assert r.usable
     report = r.to_dict()
     assert report["test_positions"] == ["position_3", "position_4"]
@@ -41,7 +42,8 @@ def test_real_panda_with_compliance_equals_the_program(cli, tmp_path, json_close
                     tmp_path / "cal.yaml", "--json", tmp_path / "r.json",
                     json_path=tmp_path / "r.json")
     mine = ours.to_dict()
-    for part in ("calibration", "train", "test", "identifiability"):
+    assert mine["selection"]["rule"] == "cv"
+    for part in ("calibration", "train", "test", "identifiability", "selection"):
         json_close(mine[part], theirs[part])
     assert ours.compliance.shape == (7,)
     assert ours.compliance[0] == 0.0  # joint 1: a vertical axis, no gravity torque

@@ -50,6 +50,9 @@ struct ConstraintCalibrationOptions {
   /// regulariser).
   double prior_length_mm = 0.0;
   double prior_angle_rad = 0.0;
+  /// Or one width per parameter (mm, rad, chain order; infinite: no prior on that one), as
+  /// priorSigmas gives them (prior_widths.hpp). When given, it replaces the two above.
+  std::vector<double> prior_sigma;
   /// Masses that load the joints. Empty (the default): rigid joints. Otherwise the compliance
   /// of the joints in `compliance_joints` is fitted with the parameters (the constraint rows
   /// only: refused with tracker rows).
@@ -76,9 +79,9 @@ struct ConstraintCalibrationResult {
   double condition = 0.0;        ///< of the column-scaled Jacobian at the start
   ConstraintSet fitted;          ///< the rows fitted (the outliers removed)
   /// Standard error of each identified parameter (mm, rad; NaN for the others): the diagonal of
-  /// s^2 (J^T J)^-1 at the solution, s^2 = final cost / degrees of freedom (rows less the
-  /// eliminated unknowns, 3 per group, less the parameters), so that it holds whatever the
-  /// contact sigma given.
+  /// s^2 (J^T J + P)^-1 at the solution (P: the prior's rows, none without a prior),
+  /// s^2 = the measurements' cost / degrees of freedom (rows less the eliminated unknowns, 3
+  /// per group, less the parameters), so that it holds whatever the contact sigma given.
   Eigen::VectorXd standard_errors;
   int degrees_of_freedom = 0;
   std::vector<std::string> outliers;  ///< "group: source" of each configuration set aside

@@ -35,6 +35,12 @@ struct ConstraintCrossValidationOptions {
   int folds = 5;  ///< kByConfiguration only (>= 2)
   IdentifiabilityOptions analysis;
   ConstraintCalibrationOptions solver;
+  /// > 0: each fold fits the parameters its analysis keeps with the Gaussian prior of
+  /// constraintPriorSigmas at this many times the tolerance below (its solver.prior_sigma is
+  /// set per fold). 0: no prior, or the one `solver` states.
+  double prior_scale = 0.0;
+  double tolerance_length_mm = 1.0;    ///< the prior's width at scale 1, lengths (mm)
+  double tolerance_angle_rad = 1e-3;   ///< and angles (rad)
 
   /// Throws InputError on fewer than 2 folds.
   void validate() const;
@@ -48,6 +54,9 @@ struct ConstraintFold {
   double before_mm = 0.0;     ///< held-out mean error, nominal model
   double after_mm = 0.0;      ///< held-out mean error, the fold's calibration
   int parameters = 0;         ///< identified in this fold (joint compliances included)
+  /// The error of each held-out configuration (mm), group by group: its distance from the
+  /// centroid (see above), or from the plane.
+  std::vector<double> errors_mm;
 };
 
 /// All folds.
@@ -57,6 +66,12 @@ struct ConstraintCrossValidation {
   double mean_after_mm = 0.0;
   int unusable_folds = 0;
 };
+
+/// The prior's widths of a fit after `analysis` (mm, rad, chain order): priorSigmas at `scale`
+/// times the tolerances, widened for the exact redundancies the analysis removed.
+std::vector<double> constraintPriorSigmas(const KinematicModel& model,
+                                          const IdentifiabilityResult& analysis, double scale,
+                                          double tolerance_length_mm, double tolerance_angle_rad);
 
 /// Cross-validates the procedure on `set` (valid), starting each fold from `candidates`.
 /// Throws InputError when a split leaves nothing to train on (one tool position only).

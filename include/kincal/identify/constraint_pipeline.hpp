@@ -1,0 +1,83 @@
+// kincal: the whole constraint calibration, as the program and the Python module run it.
+//
+//   1. the closed-form start (the TCP offset and the centres at the nominal joint geometry);
+//   2. the identifiability analysis of the candidates (constraint_identifiability.hpp);
+//   3. the parameter choice, by one of three rules:
+//        kCrossValidatedPrior (the default): every parameter but the unobservable ones and the
+//          exact redundancies, fitted with a Gaussian prior whose width the cross-validation
+//          chooses (constraint_selection.hpp);
+//        kTolerancePrior: the same at the tolerance itself, no choice;
+//        kConditionNumber: the paper's rule, parameters removed while k(J) > the threshold,
+//          least squares on the rest;
+//   4. Levenberg-Marquardt (constraint_calibration.hpp), with the outlier pass when asked.
+//
+//   ConstraintRunOptions o;
+//   ConstraintRun run = runConstraintCalibration(model, train, defaultFreeParameters(model), o);
+//   if (run.result.usable()) writeModelYaml(withCorrections(model, run.result.error), "m.yaml");
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kincal/identify/constraint_calibration.hpp"
+#include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/identify/constraint_selection.hpp"
+#include "kincal/identify/constraint_validation.hpp"
+
+namespace kincal {
+
+/// How the parameters of a constraint calibration are chosen.
+enum class ConstraintRule { kCrossValidatedPrior, kTolerancePrior, kConditionNumber };
+
+/// Settings of the whole run.
+struct ConstraintRunOptions {
+  ConstraintRule rule = ConstraintRule::kCrossValidatedPrior;
+  double condition_threshold = 100.0;   ///< kConditionNumber: remove while k(J) is above this
+  double redundancy_condition = 1e8;    ///< the prior rules: remove exact redundancies only
+  /// The prior rules: the solver's refusal limit on the condition number of the Jacobian with
+  /// the prior's rows. The prior determines every parameter it covers; what can still be ill
+  /// conditioned is a frame row (no prior) that the analysis kept at the redundancy threshold
+  /// and a moved fit (after the outlier pass) makes weaker: it is reported, not refused.
+  double prior_max_condition = 1e12;
+  double tolerance_length_mm = 1.0;     ///< the prior's width at scale 1 (mm)
+  double tolerance_angle_rad = 1e-3;    ///< and for angles (rad)
+  int folds = 5;                        ///< the choice by configuration (one tool position)
+  double max_prior_scale = 1024.0;      ///< the widest prior tried, in tolerances
+  ConstraintCalibrationOptions solver;  ///< its prior_sigma is set by the prior rules
+
+  /// Throws InputError on settings that cannot work.
+  void validate() const;
+};
+
+/// Everything the run found.
+struct ConstraintRun {
+  Eigen::VectorXd start;                     ///< the closed-form start (size parameterCount)
+  ConstraintIdentifiability analysis;        ///< at the rule's threshold
+  double analysis_threshold = 0.0;           ///< that threshold
+  std::optional<ConstraintSelection> selection;  ///< kCrossValidatedPrior only
+  double prior_scale = 0.0;                  ///< the prior's width in tolerances; 0: none
+  ConstraintCalibrationOptions solver;       ///< as used (with the prior's widths)
+  ConstraintCalibrationResult result;
+
+  /// The options of a cross-validation that repeats this procedure at its prior, `split`
+  /// (`folds` by configuration).
+  ConstraintCrossValidationOptions crossValidationOptions(ConstraintSplit split,
+                                                          int folds = 5) const;
+};
+
+/// Runs the calibration of `set` (valid) from `candidates`.
+ConstraintRun runConstraintCalibration(const KinematicModel& model, const ConstraintSet& set,
+                                       const std::vector<int>& candidates,
+                                       const ConstraintRunOptions& options);
+
+/// "cv", "prior" or "paper" as a rule; throws InputError naming `what` otherwise.
+ConstraintRule parseConstraintRule(const std::string& text, const std::string& what);
+
+/// The rule, the prior's scale and widths, and the selection when there was one.
+nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOptions& options);
+
+}  // namespace kincal

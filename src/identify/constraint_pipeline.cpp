@@ -1,0 +1,145 @@
+// The constraint calibration from start to fit: analysis, parameter choice, solve.
+#include "kincal/identify/constraint_pipeline.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+
+#include "kincal/input_error.hpp"
+
+namespace kincal {
+namespace {
+
+IdentifiabilityOptions analysisOptions(double threshold) {
+  IdentifiabilityOptions o;
+  o.condition_threshold = threshold;
+  o.scaling = ColumnScaling::kUnitNorm;
+  o.validate();
+  return o;
+}
+
+/// The cross-validation the choice is scored by: by tool position when the set has two or
+/// more, else by configuration.
+ConstraintSelectionOptions selectionOptions(const ConstraintSet& set,
+                                            const ConstraintRunOptions& o,
+                                            const IdentifiabilityOptions& analysis) {
+  ConstraintSelectionOptions s;
+  s.cv.split = toolPositions(set).size() > 1 ? ConstraintSplit::kByToolPosition
+                                              : ConstraintSplit::kByConfiguration;
+  s.cv.folds = o.folds;
+  s.cv.analysis = analysis;
+  s.cv.solver = o.solver;
+  s.cv.solver.max_condition = std::max(o.solver.max_condition, o.prior_max_condition);
+  s.cv.tolerance_length_mm = o.tolerance_length_mm;
+  s.cv.tolerance_angle_rad = o.tolerance_angle_rad;
+  s.max_scale = o.max_prior_scale;
+  return s;
+}
+
+const char* ruleName(ConstraintRule rule) {
+  switch (rule) {
+    case ConstraintRule::kCrossValidatedPrior: return "cv";
+    case ConstraintRule::kTolerancePrior: return "prior";
+    case ConstraintRule::kConditionNumber: return "paper";
+  }
+  return "?";
+}
+
+}  // namespace
+
+void ConstraintRunOptions::validate() const {
+  if (!(condition_threshold > 1.0) || !(redundancy_condition > 1.0)) {
+    throw InputError(fmt::format("condition thresholds {} and {}: expected numbers above 1",
+                                 condition_threshold, redundancy_condition));
+  }
+  if (!(tolerance_length_mm > 0.0) || !(tolerance_angle_rad > 0.0)) {
+    throw InputError(fmt::format("prior tolerances {} mm and {} rad: expected positive numbers",
+                                 tolerance_length_mm, tolerance_angle_rad));
+  }
+  if (folds < 2) throw InputError(fmt::format("{} folds: expected at least 2", folds));
+  if (!(prior_max_condition > 1.0)) {
+    throw InputError(fmt::format("prior_max_condition {}: expected a number above 1",
+                                 prior_max_condition));
+  }
+  if (!(max_prior_scale >= 1.0)) {
+    throw InputError(fmt::format("widest prior {}: expected 1 or more tolerances", max_prior_scale));
+  }
+  solver.validate();
+}
+
+ConstraintCrossValidationOptions ConstraintRun::crossValidationOptions(ConstraintSplit split,
+                                                                       int folds) const {
+  ConstraintCrossValidationOptions o;
+  o.split = split;
+  o.folds = folds;
+  o.analysis = analysisOptions(analysis_threshold);
+  o.solver = solver;
+  o.solver.prior_sigma.clear();  // set per fold from its own analysis
+  o.prior_scale = prior_scale;
+  return o;
+}
+
+ConstraintRun runConstraintCalibration(const KinematicModel& model, const ConstraintSet& set,
+                                       const std::vector<int>& candidates,
+                                       const ConstraintRunOptions& options) {
+  options.validate();
+  ConstraintRun run;
+  const bool prior = options.rule != ConstraintRule::kConditionNumber;
+  run.analysis_threshold = prior ? options.redundancy_condition : options.condition_threshold;
+  const IdentifiabilityOptions analysis = analysisOptions(run.analysis_threshold);
+  run.start = constraintClosedFormStart(model, set);
+  run.analysis = analyzeConstraintIdentifiability(model, set, candidates, analysis, run.start);
+  run.solver = options.solver;
+  if (options.rule == ConstraintRule::kCrossValidatedPrior) {
+    run.selection = selectConstraintPrior(model, set, candidates,
+                                          selectionOptions(set, options, analysis));
+    run.prior_scale = run.selection->prior_scale;
+  } else if (options.rule == ConstraintRule::kTolerancePrior) {
+    run.prior_scale = 1.0;
+  }
+  if (prior) {
+    run.solver.max_condition = std::max(run.solver.max_condition, options.prior_max_condition);
+    run.solver.prior_sigma =
+        constraintPriorSigmas(model, run.analysis.analysis, run.prior_scale,
+                              options.tolerance_length_mm, options.tolerance_angle_rad);
+  }
+  run.result =
+      calibrateConstraints(model, set, run.analysis.analysis.identifiable, run.solver, run.start);
+  return run;
+}
+
+ConstraintRule parseConstraintRule(const std::string& text, const std::string& what) {
+  if (text == "cv") return ConstraintRule::kCrossValidatedPrior;
+  if (text == "prior") return ConstraintRule::kTolerancePrior;
+  if (text == "paper") return ConstraintRule::kConditionNumber;
+  throw InputError(fmt::format("{} '{}' not understood; expected cv, prior or paper", what, text));
+}
+
+nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOptions& options) {
+  nlohmann::json out;
+  if (run.selection) {
+    ConstraintSelectionOptions s;
+    s.cv.tolerance_length_mm = options.tolerance_length_mm;
+    s.cv.tolerance_angle_rad = options.tolerance_angle_rad;
+    s.max_scale = options.max_prior_scale;
+    out = toJson(*run.selection, s);
+  } else if (run.prior_scale > 0.0) {
+    out = {{"description", fmt::format("every parameter the analysis keeps, fitted with a "
+                                       "Gaussian prior of the tolerance ({:g} mm, {:g} mrad)",
+                                       options.tolerance_length_mm,
+                                       options.tolerance_angle_rad * 1e3)},
+           {"prior_scale", run.prior_scale},
+           {"tolerance_length_mm", options.tolerance_length_mm},
+           {"tolerance_angle_mrad", options.tolerance_angle_rad * 1e3}};
+  } else {
+    out = {{"description", fmt::format("parameters removed while the condition number is above "
+                                       "{:g}, least squares on the rest",
+                                       options.condition_threshold)},
+           {"condition_threshold", options.condition_threshold}};
+  }
+  out["rule"] = ruleName(options.rule);
+  out["analysis_threshold"] = run.analysis_threshold;
+  return out;
+}
+
+}  // namespace kincal
