@@ -128,6 +128,41 @@ TEST(CliConstraints, WithoutADistanceSaysThereIsNoLengthReference) {
       << run.out << run.err;
 }
 
+// The default choice (a prior of the tolerance, widened while the cross-validation says so)
+// against the paper's rule on the real panda_2, trained on one of its nine tool positions.
+TEST(CliConstraints, TheDefaultChoiceIsCrossValidatedAndPredictsTheUnseenPositions) {
+  const std::string dir = makeTempDir("kincal-panda2-select");
+  const auto calibrate = [&](const std::string& select) {
+    const CliRun run = runCli(
+        {"calibrate", "--model", sourcePath("data/examples/panda_sockets/panda.urdf"),
+         "--urdf-tip", "ball_link", "--sockets", sourcePath("data/examples/panda_sockets/panda_2"),
+         "--socket-distance", "50mm", "--train", "front_center", "--cross-validate", "none",
+         "--select", select, "-o", dir + "/" + select + ".yaml", "--json",
+         dir + "/" + select + ".json"});
+    EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
+    return std::make_pair(run, nlohmann::json::parse(slurp(dir + "/" + select + ".json")));
+  };
+  const auto [cv_run, cv] = calibrate("cv");
+  const auto [paper_run, paper] = calibrate("paper");
+  EXPECT_EQ(cv["selection"]["rule"], "cv");
+  EXPECT_EQ(cv["selection"]["split"], "configuration");
+  EXPECT_GE(cv["selection"]["candidates"].size(), 2u);
+  EXPECT_GE(cv["selection"]["prior_scale"].get<double>(), 1.0);
+  EXPECT_EQ(paper["selection"]["rule"], "paper");
+  EXPECT_GT(cv["calibration"]["parameters"].size(), paper["calibration"]["parameters"].size());
+  EXPECT_LT(consistency(cv, "test", "after"), consistency(paper, "test", "after"));
+  EXPECT_NE(cv_run.out.find("parameter choice (--select cv), cross-validated by configuration"),
+            std::string::npos)
+      << cv_run.out;
+  const CliRun bad = runCli({"calibrate", "--model", "panda", "--sockets",
+                             sourcePath("data/examples/panda_sockets/panda_1"), "--select", "bic",
+                             "-o", dir + "/bad.yaml"});
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--select 'bic' not understood; expected cv, prior or paper"),
+            std::string::npos)
+      << bad.err;
+}
+
 TEST(CliConstraints, UnknownTrainingPositionIsNamed) {
   const std::string dir = makeTempDir("kincal-panda-train");
   const CliRun run = runCli({"calibrate", "--model", "panda", "--sockets",

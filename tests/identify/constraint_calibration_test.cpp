@@ -10,6 +10,7 @@
 #include "kincal/campaign/simulation.hpp"
 #include "kincal/identify/constraint_calibration.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
+#include "kincal/identify/prior_widths.hpp"
 #include "kincal/io/builtin_models.hpp"
 #include "kincal/measure/constraint_metrics.hpp"
 #include "kincal/model/forward_kinematics.hpp"
@@ -193,6 +194,41 @@ TEST(ConstraintCalibration, StandardErrorsPredictTheSpreadOverNoiseDraws) {
   const double median = ratios[ratios.size() / 2];
   EXPECT_GT(median, 0.7);
   EXPECT_LT(median, 1.4);
+}
+
+TEST(ConstraintCalibration, StandardErrorsWithAPriorAreThoseOfThePosterior) {
+  // s^2 (J^T J + P)^-1: never wider than without the prior, and the same when the prior is so
+  // wide that it says nothing.
+  const KinematicModel model = builtinModel("irb140");
+  Random rng(15);
+  SocketSimulationOptions o;
+  o.positions = 2;
+  o.configurations_per_socket = 10;
+  o.contact_noise_mm = 0.02;
+  const ConstraintSet set =
+      simulateConstraintData(model, drawParameterErrors(model, {1.0, 0.001}, rng), o, rng);
+  const Eigen::VectorXd start = constraintClosedFormStart(model, set);
+  const std::vector<int> parameters =
+      analyzeConstraintIdentifiability(model, set, defaultFreeParameters(model), {}, start)
+          .analysis.identifiable;
+  const ConstraintCalibrationResult plain = calibrateConstraints(model, set, parameters, {}, start);
+  ConstraintCalibrationOptions prior, vague;
+  prior.prior_sigma = priorSigmas(model, 0.1, 1e-4);
+  vague.prior_sigma = priorSigmas(model, 1e7, 1e4);
+  const ConstraintCalibrationResult tight = calibrateConstraints(model, set, parameters, prior, start);
+  const ConstraintCalibrationResult wide = calibrateConstraints(model, set, parameters, vague, start);
+  ASSERT_TRUE(plain.usable() && tight.usable() && wide.usable());
+  int narrower = 0;
+  for (int k : parameters) {
+    EXPECT_NEAR(wide.standard_errors[k], plain.standard_errors[k], 1e-6 * plain.standard_errors[k]);
+    EXPECT_NEAR(wide.error[k], plain.error[k], 1e-6);
+    if (isFrameParameter(model, k)) continue;
+    // The data's sigma s is estimated from the fit's own residuals, which the prior raises a
+    // little; the prior's information can only narrow the rest.
+    EXPECT_LT(tight.standard_errors[k], 1.1 * plain.standard_errors[k]) << k;
+    if (tight.standard_errors[k] < 0.9 * plain.standard_errors[k]) ++narrower;
+  }
+  EXPECT_GT(narrower, 0);
 }
 
 TEST(ConstraintCalibration, NoiseFreeButUncalibratedIsFarOff) {

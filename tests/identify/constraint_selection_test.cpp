@@ -1,0 +1,173 @@
+// The prior's width for constraint rows: errors far beyond the tolerance widen it, and the
+// wider fit predicts the tool positions it did not see better; errors within the tolerance keep
+// it narrow; whole tool positions are the unit of the paired comparison; and the three rules of
+// the pipeline do what they say.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "kincal/campaign/constraint_simulation.hpp"
+#include "kincal/campaign/simulation.hpp"
+#include "kincal/identify/constraint_pipeline.hpp"
+#include "kincal/identify/constraint_selection.hpp"
+#include "kincal/input_error.hpp"
+#include "kincal/io/builtin_models.hpp"
+#include "kincal/measure/constraint_metrics.hpp"
+
+namespace kincal {
+namespace {
+
+struct Campaign {
+  KinematicModel model;
+  ConstraintSet train, test;
+};
+
+/// A Panda with errors `scale` times the tolerance (1 mm, 1 mrad), recorded in 3 tool positions
+/// with 0.02 mm contact noise; trained on the first `trained` positions.
+Campaign campaign(double scale, int trained, std::uint64_t seed) {
+  Campaign c{builtinModel("panda"), {}, {}};
+  Random rng(seed);
+  const Eigen::VectorXd truth = drawParameterErrors(c.model, {scale * 1.0, scale * 1e-3}, rng);
+  SocketSimulationOptions o;
+  o.positions = 3;
+  o.configurations_per_socket = 20;
+  o.contact_noise_mm = 0.02;
+  const ConstraintSet all = simulateConstraintData(c.model, truth, o, rng);
+  std::vector<std::string> names;
+  for (int p = 1; p <= trained; ++p) names.push_back("position_" + std::to_string(p));
+  c.train = selectPositions(all, names, true);
+  c.test = selectPositions(all, names, false);
+  return c;
+}
+
+ConstraintRunOptions rule(ConstraintRule r) {
+  ConstraintRunOptions o;
+  o.rule = r;
+  return o;
+}
+
+double heldOut_mm(const Campaign& c, const ConstraintRun& run) {
+  return constraintConsistency(c.model, c.test, run.result.error).mean_mm;
+}
+
+/// Mean held-out consistency (mm) over seeds 1..6 of the three rules, trained on one position.
+struct HeldOut {
+  double cv = 0.0, tolerance = 0.0, paper = 0.0;
+  std::vector<double> scales;  ///< the width the default chose, per seed
+};
+
+HeldOut heldOutOverSeeds(double error_scale) {
+  HeldOut h;
+  const int seeds = 6;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const Campaign c = campaign(error_scale, 1, static_cast<std::uint64_t>(seed));
+    const std::vector<int> candidates = defaultFreeParameters(c.model);
+    const ConstraintRun cv =
+        runConstraintCalibration(c.model, c.train, candidates, rule(ConstraintRule::kCrossValidatedPrior));
+    const ConstraintRun tolerance =
+        runConstraintCalibration(c.model, c.train, candidates, rule(ConstraintRule::kTolerancePrior));
+    const ConstraintRun paper =
+        runConstraintCalibration(c.model, c.train, candidates, rule(ConstraintRule::kConditionNumber));
+    EXPECT_TRUE(cv.result.usable() && tolerance.result.usable() && paper.result.usable());
+    h.cv += heldOut_mm(c, cv) / seeds;
+    h.tolerance += heldOut_mm(c, tolerance) / seeds;
+    h.paper += heldOut_mm(c, paper) / seeds;
+    h.scales.push_back(cv.prior_scale);
+    // Each widening was clearly better than the width before it.
+    for (const ConstraintPriorCandidate& k : cv.selection->candidates) {
+      if (k.prior_scale > 1.0 && k.prior_scale <= cv.prior_scale) {
+        EXPECT_GT(k.improvement_mm, 2.0 * k.standard_error_mm) << cv.selection->description;
+      }
+    }
+  }
+  return h;
+}
+
+TEST(ConstraintSelection, ErrorsFarBeyondTheToleranceWidenThePrior) {
+  // 8 mm and 8 mrad: the tolerance prior holds the real errors back, and the paper's rule
+  // leaves what it removes at nominal; the widened prior predicts the unseen positions best.
+  const HeldOut h = heldOutOverSeeds(8.0);
+  for (double scale : h.scales) EXPECT_GE(scale, 2.0);
+  EXPECT_LT(h.cv, 0.6 * h.tolerance) << h.cv << " vs " << h.tolerance;
+  EXPECT_LT(h.cv, 0.6 * h.paper) << h.cv << " vs " << h.paper;
+}
+
+TEST(ConstraintSelection, ErrorsWithinTheToleranceKeepItNarrow) {
+  const HeldOut h = heldOutOverSeeds(1.0);
+  for (double scale : h.scales) EXPECT_LE(scale, 2.0);
+  EXPECT_LE(h.cv, 1.05 * h.tolerance) << h.cv << " vs " << h.tolerance;
+  EXPECT_LT(h.cv, 0.9 * h.paper) << h.cv << " vs " << h.paper;
+}
+
+TEST(ConstraintSelection, WholeToolPositionsAreTheUnitsOfThePairedComparison) {
+  const Campaign c = campaign(2.0, 3, 43);
+  ConstraintSelectionOptions o;
+  o.cv.split = ConstraintSplit::kByToolPosition;
+  o.cv.analysis.scaling = ColumnScaling::kUnitNorm;
+  o.cv.analysis.condition_threshold = 1e8;
+  o.max_scale = 2.0;
+  const std::vector<int> candidates = defaultFreeParameters(c.model);
+  const ConstraintSelection s = selectConstraintPrior(c.model, c.train, candidates, o);
+  ASSERT_EQ(s.candidates.size(), 2u);
+  ConstraintCrossValidationOptions cv = o.cv;
+  cv.prior_scale = 1.0;
+  const ConstraintCrossValidation one = crossValidateConstraints(c.model, c.train, candidates, cv);
+  cv.prior_scale = 2.0;
+  const ConstraintCrossValidation two = crossValidateConstraints(c.model, c.train, candidates, cv);
+  ASSERT_EQ(one.folds.size(), 3u);
+  double mean = 0.0, squares = 0.0;
+  for (size_t f = 0; f < 3; ++f) mean += (one.folds[f].after_mm - two.folds[f].after_mm) / 3.0;
+  for (size_t f = 0; f < 3; ++f) {
+    squares += std::pow(one.folds[f].after_mm - two.folds[f].after_mm - mean, 2);
+  }
+  EXPECT_NEAR(s.candidates[1].improvement_mm, mean, 1e-12);
+  EXPECT_NEAR(s.candidates[1].standard_error_mm, std::sqrt(squares / 2.0 / 3.0), 1e-12);
+  EXPECT_NEAR(s.candidates[0].cv_mm, one.mean_after_mm, 1e-12);
+}
+
+TEST(ConstraintPipeline, TheConditionNumberRuleIsTheLeastSquaresFitOfThePapersSet) {
+  const Campaign c = campaign(1.0, 1, 51);
+  const std::vector<int> candidates = defaultFreeParameters(c.model);
+  const ConstraintRun run =
+      runConstraintCalibration(c.model, c.train, candidates, rule(ConstraintRule::kConditionNumber));
+  IdentifiabilityOptions io;
+  io.scaling = ColumnScaling::kUnitNorm;
+  io.condition_threshold = 100.0;
+  const Eigen::VectorXd start = constraintClosedFormStart(c.model, c.train);
+  const ConstraintIdentifiability a =
+      analyzeConstraintIdentifiability(c.model, c.train, candidates, io, start);
+  const ConstraintCalibrationResult r =
+      calibrateConstraints(c.model, c.train, a.analysis.identifiable, {}, start);
+  EXPECT_EQ(run.result.parameters, a.analysis.identifiable);
+  EXPECT_EQ(run.result.error, r.error);
+  EXPECT_EQ(run.prior_scale, 0.0);
+  EXPECT_FALSE(run.selection.has_value());
+  EXPECT_LT(run.analysis.analysis.condition_final, 100.0);
+}
+
+TEST(ConstraintPipeline, ThePriorRulesKeepEveryParameterButExactRedundancies) {
+  const Campaign c = campaign(1.0, 1, 51);
+  const std::vector<int> candidates = defaultFreeParameters(c.model);
+  const ConstraintRun paper =
+      runConstraintCalibration(c.model, c.train, candidates, rule(ConstraintRule::kConditionNumber));
+  const ConstraintRun prior =
+      runConstraintCalibration(c.model, c.train, candidates, rule(ConstraintRule::kTolerancePrior));
+  EXPECT_EQ(prior.prior_scale, 1.0);
+  EXPECT_GT(prior.result.parameters.size(), paper.result.parameters.size());
+  const std::vector<int>& unobservable = prior.analysis.unobservable;
+  for (const EliminationStep& step : prior.analysis.analysis.steps) {
+    const bool zero_column = std::find(unobservable.begin(), unobservable.end(), step.parameter) !=
+                             unobservable.end();
+    EXPECT_TRUE(zero_column || step.condition_before > 1e8) << step.name;
+  }
+  // Every kept parameter has a finite prior but the frame rows, which have none.
+  for (int k : prior.result.parameters) {
+    const double sigma = prior.solver.prior_sigma[static_cast<size_t>(k)];
+    EXPECT_EQ(std::isinf(sigma), isFrameParameter(c.model, k)) << k;
+  }
+  EXPECT_THROW(parseConstraintRule("bic", "--select"), InputError);
+}
+
+}  // namespace
+}  // namespace kincal
