@@ -148,6 +148,7 @@ endif()
 set_target_properties(kincal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_subdirectory(apps/kincal)
+add_subdirectory(examples)
 
 if(KINCAL_BUILD_TESTS)
   enable_testing()

@@ -63,15 +63,37 @@ SocketReadOptions readOptions(const ConstraintCliOptions& o) {
   return r;
 }
 
-void checkTrainPositions(const ConstraintSet& set, const std::vector<std::string>& train) {
+void checkPositions(const ConstraintSet& set, const std::vector<std::string>& names,
+                    const char* option) {
   const std::vector<std::string> known = toolPositions(set);
-  for (const std::string& name : train) {
+  for (const std::string& name : names) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(fmt::format("--train: no tool position '{}'; the data have {}", name, list));
+      throw InputError(fmt::format("{}: no tool position '{}'; the data have {}", option, name, list));
     }
   }
+}
+
+/// --train and --test: known positions, --test only with --train and apart from it.
+void checkTrainAndTest(const ConstraintSet& set, const ConstraintCliOptions& o) {
+  checkPositions(set, o.train, "--train");
+  checkPositions(set, o.test, "--test");
+  if (!o.test.empty() && o.train.empty()) {
+    throw InputError("--test needs --train: without it every tool position is fitted");
+  }
+  for (const std::string& name : o.test) {
+    if (std::find(o.train.begin(), o.train.end(), name) != o.train.end()) {
+      throw InputError(fmt::format("--test: tool position '{}' is also trained on (--train)", name));
+    }
+  }
+}
+
+/// The held-out positions: --test, or every position not trained on.
+ConstraintSet heldOutSet(const ConstraintSet& all, const ConstraintCliOptions& o) {
+  if (o.train.empty()) return ConstraintSet();
+  if (!o.test.empty()) return selectPositions(all, o.test, true);
+  return selectPositions(all, o.train, false);
 }
 
 /// The cross-validation asked for, or none.
@@ -232,6 +254,10 @@ void addConstraintOptions(CLI::App* command, ConstraintCliOptions* o) {
   command->add_option("--train", o->train,
                       "With --sockets: fit on these tool positions only; the others are held "
                       "out and reported as a test")
+      ->delimiter(',');
+  command->add_option("--test", o->test,
+                      "With --train: the held-out tool positions to report (default: every one "
+                      "not trained on)")
       ->delimiter(',');
   command->add_option("--outliers", o->outlier_factor,
                       "With --sockets: set aside configurations further than this many times "
@@ -404,12 +430,12 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
   ConstraintSet all = readConstraints(o, model);
   if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
   validateConstraintSet(all, model);
-  checkTrainPositions(all, o.train);
+  checkTrainAndTest(all, o);
   const GravityModel gravity = complianceGravity(o, shared, all);
   const ConstraintRunOptions options = runOptions(o, shared, gravity);
   requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
   const ConstraintSet train = o.train.empty() ? all : selectPositions(all, o.train, true);
-  const ConstraintSet test = o.train.empty() ? ConstraintSet() : selectPositions(all, o.train, false);
+  const ConstraintSet test = heldOutSet(all, o);
   printInputs(model, all, o, shared);
 
   const std::vector<int> candidates = chooseCandidates(model, shared.free, shared.fixed);

@@ -20,6 +20,7 @@ struct ConstraintCliOptions {
   double contact_sigma_mm = 0.05;
   std::string angle_unit = "rad";
   std::vector<std::string> train;  ///< tool positions to fit; the others are held out
+  std::vector<std::string> test;   ///< with train: the held-out positions reported (empty: all others)
   double outlier_factor = 0.0;     ///< 0: none; > 1: one pass at this multiple of the median
   std::string figure;              ///< figure base path (PNG, SVG, CSV, .gp); empty: none
   /// Fit each joint's compliance under gravity with the geometry (needs a URDF model whose
