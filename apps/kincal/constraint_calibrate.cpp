@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "cli_support.hpp"
+#include "progress_bar.hpp"
 #include "kincal/identify/constraint_calibration.hpp"
 #include "kincal/identify/constraint_pipeline.hpp"
 #include "kincal/identify/constraint_identifiability.hpp"
@@ -384,20 +385,30 @@ ConsistencyFigures consistencyFigures(const KinematicModel& model, const Constra
   return f;
 }
 
-/// --cross-validate: the whole procedure repeated per fold, at the chosen prior.
+/// --cross-validate: the whole procedure, the parameter choice included, repeated per fold.
 void crossValidate(const KinematicModel& model, const ConstraintSet& train,
-                   const std::vector<int>& candidates, const ConstraintRun& run,
+                   const std::vector<int>& candidates, const ConstraintRunOptions& options,
                    const std::string& text, nlohmann::json* doc) {
   const auto asked = crossValidation(text, train);
   if (!asked) return;
-  const ConstraintCrossValidationOptions cvo = run.crossValidationOptions(asked->split, asked->folds);
-  const ConstraintCrossValidation cv = crossValidateConstraints(model, train, candidates, cvo);
-  fmt::print("cross-validation by {} ({} folds{}): held-out error {:.3f} -> {:.3f} mm\n",
-             cvo.split == ConstraintSplit::kByToolPosition ? "tool position" : "configuration",
+  const int folds = asked->split == ConstraintSplit::kByToolPosition
+                        ? static_cast<int>(toolPositions(train).size())
+                        : asked->folds;
+  ProgressBar bar("cross-validation: folds", folds, false);
+  const ConstraintCrossValidation cv = crossValidateRun(
+      model, train, candidates, options, asked->split, asked->folds,
+      [&bar](int done) { bar.update(done); });
+  bar.finish();
+  fmt::print("cross-validation by {} ({} folds{}{}): held-out error {:.3f} -> {:.3f} mm\n",
+             asked->split == ConstraintSplit::kByToolPosition ? "tool position" : "configuration",
              cv.folds.size(),
              cv.unusable_folds > 0 ? fmt::format(", {} unusable", cv.unusable_folds) : "",
+             options.rule == ConstraintRule::kCrossValidatedPrior ? ", the choice made in each"
+                                                                  : "",
              cv.mean_before_mm, cv.mean_after_mm);
   (*doc)["cross_validation"] = toJson(cv);
+  (*doc)["cross_validation"]["nested_selection"] =
+      options.rule == ConstraintRule::kCrossValidatedPrior;
 }
 
 /// The model, the JSON, the URDF, the figure and the Markdown report.
@@ -454,7 +465,7 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
                         {"selection", selectionJson(run, options)},
                         {"calibration", toJson(result, model)}};
   const ConsistencyFigures figures = consistencyFigures(model, train, test, o, result, &doc);
-  crossValidate(model, train, candidates, run, shared.cross_validate, &doc);
+  crossValidate(model, train, candidates, options, shared.cross_validate, &doc);
   writeOutputs(model, o, shared, result, figures, doc);
   return kExitOk;
 }

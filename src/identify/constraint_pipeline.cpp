@@ -67,18 +67,6 @@ void ConstraintRunOptions::validate() const {
   solver.validate();
 }
 
-ConstraintCrossValidationOptions ConstraintRun::crossValidationOptions(ConstraintSplit split,
-                                                                       int folds) const {
-  ConstraintCrossValidationOptions o;
-  o.split = split;
-  o.folds = folds;
-  o.analysis = analysisOptions(analysis_threshold);
-  o.solver = solver;
-  o.solver.prior_sigma.clear();  // set per fold from its own analysis
-  o.prior_scale = prior_scale;
-  return o;
-}
-
 ConstraintRun runConstraintCalibration(const KinematicModel& model, const ConstraintSet& set,
                                        const std::vector<int>& candidates,
                                        const ConstraintRunOptions& options) {
@@ -106,6 +94,23 @@ ConstraintRun runConstraintCalibration(const KinematicModel& model, const Constr
   run.result =
       calibrateConstraints(model, set, run.analysis.analysis.identifiable, run.solver, run.start);
   return run;
+}
+
+ConstraintCrossValidation crossValidateRun(const KinematicModel& model, const ConstraintSet& set,
+                                           const std::vector<int>& candidates,
+                                           const ConstraintRunOptions& options,
+                                           ConstraintSplit split, int folds,
+                                           const std::function<void(int done)>& progress) {
+  ConstraintCrossValidationOptions cv;
+  cv.split = split;
+  cv.folds = folds;
+  int done = 0;
+  const ConstraintFoldFit fit = [&](const ConstraintSet& train) {
+    ConstraintCalibrationResult r = runConstraintCalibration(model, train, candidates, options).result;
+    if (progress) progress(++done);
+    return r;
+  };
+  return crossValidateConstraints(model, set, fit, cv);
 }
 
 ConstraintRule parseConstraintRule(const std::string& text, const std::string& what) {

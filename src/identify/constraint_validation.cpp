@@ -14,11 +14,10 @@
 namespace kincal {
 namespace {
 
-/// The fold's calibration from `train` (its error is empty when it cannot be used), with the
-/// joint compliance when the solver fits one.
+/// The fold's calibration from `train` by the analysis, prior and solver of `o`.
 ConstraintCalibrationResult fitFold(const KinematicModel& model, const ConstraintSet& train,
                                     const std::vector<int>& candidates,
-                                    const ConstraintCrossValidationOptions& o, int* parameters) {
+                                    const ConstraintCrossValidationOptions& o) {
   const Eigen::VectorXd start = constraintClosedFormStart(model, train);
   const ConstraintIdentifiability a =
       analyzeConstraintIdentifiability(model, train, candidates, o.analysis, start);
@@ -27,10 +26,15 @@ ConstraintCalibrationResult fitFold(const KinematicModel& model, const Constrain
     solver.prior_sigma = constraintPriorSigmas(model, a.analysis, o.prior_scale,
                                                o.tolerance_length_mm, o.tolerance_angle_rad);
   }
-  ConstraintCalibrationResult r =
-      calibrateConstraints(model, train, a.analysis.identifiable, solver, start);
-  *parameters = static_cast<int>(r.parameters.size() + r.compliance_joints.size());
-  if (!r.usable()) r.error.resize(0);
+  return calibrateConstraints(model, train, a.analysis.identifiable, solver, start);
+}
+
+/// Runs `fit` on a fold's training rows: usable or not, and the unknowns it identified.
+ConstraintCalibrationResult fitted(const ConstraintFoldFit& fit, const ConstraintSet& train,
+                                   ConstraintFold* fold) {
+  ConstraintCalibrationResult r = fit(train);
+  fold->parameters = static_cast<int>(r.parameters.size() + r.compliance_joints.size());
+  fold->usable = r.usable();
   return r;
 }
 
@@ -131,6 +135,17 @@ ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
                                                    const std::vector<int>& candidates,
                                                    const ConstraintCrossValidationOptions& o) {
   o.validate();
+  const ConstraintFoldFit fit = [&](const ConstraintSet& train) {
+    return fitFold(model, train, candidates, o);
+  };
+  return crossValidateConstraints(model, set, fit, o);
+}
+
+ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
+                                                   const ConstraintSet& set,
+                                                   const ConstraintFoldFit& fit,
+                                                   const ConstraintCrossValidationOptions& o) {
+  o.validate();
   ConstraintCrossValidation cv;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
   if (o.split == ConstraintSplit::kByToolPosition) {
@@ -144,8 +159,7 @@ ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
       ConstraintFold fold;
       fold.held_out = p;
       fold.configurations = configurationCount(test);
-      const ConstraintCalibrationResult r = fitFold(model, train, candidates, o, &fold.parameters);
-      fold.usable = r.error.size() > 0;
+      const ConstraintCalibrationResult r = fitted(fit, train, &fold);
       fold.before_mm = constraintConsistency(model, test, zero).mean_mm;
       if (fold.usable) {
         const ConsistencyReport after =
@@ -169,8 +183,7 @@ ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
                                        g.name, g.configurations.size()));
         }
       }
-      const ConstraintCalibrationResult r = fitFold(model, train, candidates, o, &fold.parameters);
-      fold.usable = r.error.size() > 0;
+      const ConstraintCalibrationResult r = fitted(fit, train, &fold);
       fold.before_mm = mean(heldOutDistances_mm(model, train, test, zero));
       if (fold.usable) {
         fold.errors_mm = heldOutDistances_mm(model, deflectedConstraintSet(model, train, r.compliance),

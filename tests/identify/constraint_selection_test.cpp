@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "kincal/campaign/constraint_simulation.hpp"
 #include "kincal/campaign/simulation.hpp"
@@ -23,16 +25,17 @@ struct Campaign {
   ConstraintSet train, test;
 };
 
-/// A Panda with errors `scale` times the tolerance (1 mm, 1 mrad), recorded in 3 tool positions
-/// with 0.02 mm contact noise; trained on the first `trained` positions.
-Campaign campaign(double scale, int trained, std::uint64_t seed) {
-  Campaign c{builtinModel("panda"), {}, {}};
+/// A robot (the Panda by default) with errors `scale` times the tolerance (1 mm, 1 mrad),
+/// recorded in 3 tool positions with `noise_mm` contact noise; trained on the first `trained`.
+Campaign campaign(double scale, int trained, std::uint64_t seed, double noise_mm = 0.02,
+                  const std::string& robot = "panda") {
+  Campaign c{builtinModel(robot), {}, {}};
   Random rng(seed);
   const Eigen::VectorXd truth = drawParameterErrors(c.model, {scale * 1.0, scale * 1e-3}, rng);
   SocketSimulationOptions o;
   o.positions = 3;
   o.configurations_per_socket = 20;
-  o.contact_noise_mm = 0.02;
+  o.contact_noise_mm = noise_mm;
   const ConstraintSet all = simulateConstraintData(c.model, truth, o, rng);
   std::vector<std::string> names;
   for (int p = 1; p <= trained; ++p) names.push_back("position_" + std::to_string(p));
@@ -57,11 +60,12 @@ struct HeldOut {
   std::vector<double> scales;  ///< the width the default chose, per seed
 };
 
-HeldOut heldOutOverSeeds(double error_scale) {
+HeldOut heldOutOverSeeds(double error_scale, int seeds = 6, int trained = 1,
+                         double noise_mm = 0.02, const std::string& robot = "panda") {
   HeldOut h;
-  const int seeds = 6;
   for (int seed = 1; seed <= seeds; ++seed) {
-    const Campaign c = campaign(error_scale, 1, static_cast<std::uint64_t>(seed));
+    const Campaign c =
+        campaign(error_scale, trained, static_cast<std::uint64_t>(seed), noise_mm, robot);
     const std::vector<int> candidates = defaultFreeParameters(c.model);
     const ConstraintRun cv =
         runConstraintCalibration(c.model, c.train, candidates, rule(ConstraintRule::kCrossValidatedPrior));
@@ -98,6 +102,22 @@ TEST(ConstraintSelection, ErrorsWithinTheToleranceKeepItNarrow) {
   for (double scale : h.scales) EXPECT_LE(scale, 2.0);
   EXPECT_LE(h.cv, 1.05 * h.tolerance) << h.cv << " vs " << h.tolerance;
   EXPECT_LT(h.cv, 0.9 * h.paper) << h.cv << " vs " << h.paper;
+}
+
+// The table of docs/constraint-calibration.md ("Simulated campaigns"), on demand:
+//   constraint_selection_test --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_Table*'
+TEST(ConstraintSelection, DISABLED_Table) {
+  for (const char* robot : {"panda", "irb140"}) {
+    for (double errors : {1.0, 8.0}) {
+      for (double noise : {0.02, 0.05}) {
+        for (int trained : {1, 2}) {
+          const HeldOut h = heldOutOverSeeds(errors, 10, trained, noise, robot);
+          std::printf("| %s | %g× | %.2f | %d | %.3f | %.3f | %.3f |\n", robot, errors, noise,
+                      trained, h.cv, h.tolerance, h.paper);
+        }
+      }
+    }
+  }
 }
 
 TEST(ConstraintSelection, WholeToolPositionsAreTheUnitsOfThePairedComparison) {

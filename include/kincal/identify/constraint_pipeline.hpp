@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,16 +64,22 @@ struct ConstraintRun {
   ConstraintCalibrationOptions solver;       ///< as used (with the prior's widths)
   ConstraintCalibrationResult result;
 
-  /// The options of a cross-validation that repeats this procedure at its prior, `split`
-  /// (`folds` by configuration).
-  ConstraintCrossValidationOptions crossValidationOptions(ConstraintSplit split,
-                                                          int folds = 5) const;
 };
 
 /// Runs the calibration of `set` (valid) from `candidates`.
 ConstraintRun runConstraintCalibration(const KinematicModel& model, const ConstraintSet& set,
                                        const std::vector<int>& candidates,
                                        const ConstraintRunOptions& options);
+
+/// Cross-validates the whole run, split by `split` (`folds` by configuration): each fold
+/// repeats the analysis and the parameter choice on its own training rows (a nested choice: the
+/// held-out rows never choose the prior that predicts them). `progress` (optional) hears the
+/// number of folds done.
+ConstraintCrossValidation crossValidateRun(const KinematicModel& model, const ConstraintSet& set,
+                                           const std::vector<int>& candidates,
+                                           const ConstraintRunOptions& options,
+                                           ConstraintSplit split, int folds = 5,
+                                           const std::function<void(int done)>& progress = {});
 
 /// "cv", "prior" or "paper" as a rule; throws InputError naming `what` otherwise.
 ConstraintRule parseConstraintRule(const std::string& text, const std::string& what);

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,16 @@ struct ConstraintCrossValidation {
 std::vector<double> constraintPriorSigmas(const KinematicModel& model,
                                           const IdentifiabilityResult& analysis, double scale,
                                           double tolerance_length_mm, double tolerance_angle_rad);
+
+/// The procedure being cross-validated: fits one fold's training rows.
+using ConstraintFoldFit = std::function<ConstraintCalibrationResult(const ConstraintSet& train)>;
+
+/// Cross-validates `fit` on `set` (valid), split as `options` says (its analysis, solver and
+/// prior are not used: `fit` is the whole procedure).
+ConstraintCrossValidation crossValidateConstraints(const KinematicModel& model,
+                                                   const ConstraintSet& set,
+                                                   const ConstraintFoldFit& fit,
+                                                   const ConstraintCrossValidationOptions& options);
 
 /// Cross-validates the procedure on `set` (valid), starting each fold from `candidates`.
 /// Throws InputError when a split leaves nothing to train on (one tool position only).
