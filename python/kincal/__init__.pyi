@@ -166,8 +166,8 @@ def calibrate(model: Model, data: Measurements, *, register: str = "auto", robus
               accept_poor_fit: bool = False) -> CalibrationResult: ...
 def evaluate(model: Model, data: Measurements) -> Record: ...
 def calibrate_sockets(model: Model, sockets: str, *, socket_distance_mm: Optional[float] = None,
-                      train: Sequence[str] = (), outliers: float = 0.0, threshold: float = 100.0,
-                      select: str = "cv", joint_compliance: Optional[str] = None, urdf_base: Optional[str] = None,
+                      train: Sequence[str] = (), test: Sequence[str] = (),
+                      outliers: float = 0.0, threshold: float = 100.0, select: str = "cv", joint_compliance: Optional[str] = None, urdf_base: Optional[str] = None,
                       urdf_tip: Optional[str] = None, angle_unit: str = "rad",
                       contact_sigma_mm: float = 0.05, distance_sigma_mm: float = 0.1,
                       max_iterations: int = 200) -> Record: ...

@@ -25,6 +25,7 @@ namespace {
 struct SocketSettings {
   std::optional<double> socket_distance_mm;
   std::vector<std::string> train;
+  std::vector<std::string> test;  ///< with train: the held-out positions (empty: all others)
   double outliers = 0.0;
   double threshold = 100.0;
   std::string select = "cv";
@@ -50,10 +51,19 @@ ConstraintSet readSockets(const KinematicModel& model, const std::string& socket
   ConstraintSet set = readSocketFolder(sockets, model, read);
   validateConstraintSet(set, model);
   const std::vector<std::string> known = toolPositions(set);
-  for (const std::string& name : s.train) {
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
-      throw InputError("train: no tool position '" + name + "' in " + sockets);
+  for (const std::vector<std::string>* names : {&s.train, &s.test}) {
+    const char* what = names == &s.train ? "train" : "test";
+    for (const std::string& name : *names) {
+      if (std::find(known.begin(), known.end(), name) == known.end()) {
+        throw InputError(std::string(what) + ": no tool position '" + name + "' in " + sockets);
+      }
+      if (names == &s.test && std::find(s.train.begin(), s.train.end(), name) != s.train.end()) {
+        throw InputError("test: tool position '" + name + "' is also trained on");
+      }
     }
+  }
+  if (!s.test.empty() && s.train.empty()) {
+    throw InputError("test needs train: without it every tool position is fitted");
   }
   return set;
 }
@@ -71,8 +81,9 @@ py::object calibrateSockets(const KinematicModel& model, const std::string& sock
   const ConstraintSet all = readSockets(model, sockets, s);
   const GravityModel gravity = gravityFor(s);
   const ConstraintSet train = s.train.empty() ? all : selectPositions(all, s.train, true);
-  const ConstraintSet test =
-      s.train.empty() ? ConstraintSet() : selectPositions(all, s.train, false);
+  const ConstraintSet test = s.train.empty()  ? ConstraintSet()
+                             : s.test.empty() ? selectPositions(all, s.train, false)
+                                              : selectPositions(all, s.test, true);
   ConstraintRunOptions options;
   options.rule = parseConstraintRule(s.select, "select");
   options.condition_threshold = s.threshold;
@@ -127,6 +138,7 @@ void bindConstraints(py::module_& m) {
       "calibrate_sockets",
       [](const KinematicModel& model, const std::string& sockets,
          std::optional<double> socket_distance_mm, const std::vector<std::string>& train,
+         const std::vector<std::string>& test,
          double outliers, double threshold, const std::string& select,
          std::optional<std::string> joint_compliance,
          std::optional<std::string> urdf_base, std::optional<std::string> urdf_tip,
@@ -135,6 +147,7 @@ void bindConstraints(py::module_& m) {
         SocketSettings s;
         s.socket_distance_mm = socket_distance_mm;
         s.train = train;
+        s.test = test;
         s.outliers = outliers;
         s.threshold = threshold;
         s.select = select;
@@ -149,6 +162,7 @@ void bindConstraints(py::module_& m) {
       },
       py::arg("model"), py::arg("sockets"), py::kw_only(),
       py::arg("socket_distance_mm") = py::none(), py::arg("train") = std::vector<std::string>(),
+      py::arg("test") = std::vector<std::string>(),
       py::arg("outliers") = 0.0, py::arg("threshold") = 100.0, py::arg("select") = "cv",
       py::arg("joint_compliance") = py::none(), py::arg("urdf_base") = py::none(),
       py::arg("urdf_tip") = py::none(), py::arg("angle_unit") = "rad",
@@ -159,7 +173,8 @@ void bindConstraints(py::module_& m) {
 sockets: a folder of tool positions, each with hole_<k>.csv files (one configuration per line,
 joint values in angle_unit), or one tool position's folder. socket_distance_mm: the known
 distance between consecutive sockets (None: no length reference). train: the tool positions
-to fit (empty: all); the others are held out and reported as `test`. outliers: 0 (none) or the
+to fit (empty: all); the others are held out and reported as `test`, or only those named in
+test. outliers: 0 (none) or the
 factor on the median distance of one outlier pass. select: how the parameters are chosen, as
 the program's --select: "cv" (every parameter but exact redundancies, with a Gaussian prior of
 the tolerance, widened while the cross-validation says so), "prior" (the tolerance, no choice)

@@ -174,5 +174,32 @@ TEST(CliConstraints, UnknownTrainingPositionIsNamed) {
       << run.err;
 }
 
+TEST(CliConstraints, TestPositionsAreKnownApartFromTheTrainingOnesAndNeedThem) {
+  const std::string dir = makeTempDir("kincal-panda-test");
+  const std::string sockets = sourcePath("data/examples/panda_sockets/panda_1");
+  const auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"calibrate", "--model", "panda", "--sockets", sockets,
+                                      "--socket-distance", "50mm", "--cross-validate", "none",
+                                      "-o", dir + "/cal.yaml", "--json", dir + "/r.json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return runCli(args);
+  };
+  const CliRun alone = run({"--test", "right"});
+  EXPECT_EQ(alone.exit_code, 2);
+  EXPECT_NE(alone.err.find("--test needs --train"), std::string::npos) << alone.err;
+  const CliRun twice = run({"--train", "front", "--test", "front"});
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_NE(twice.err.find("--test: tool position 'front' is also trained on (--train)"),
+            std::string::npos)
+      << twice.err;
+  const CliRun unknown = run({"--train", "front", "--test", "left"});
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("--test: no tool position 'left'"), std::string::npos) << unknown.err;
+  const CliRun one = run({"--train", "front", "--test", "right"});
+  ASSERT_EQ(one.exit_code, 0) << one.out << one.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/r.json"));
+  EXPECT_EQ(report["test_positions"], nlohmann::json::array({"right"}));
+}
+
 }  // namespace
 }  // namespace kincal

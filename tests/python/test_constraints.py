@@ -60,3 +60,23 @@ def test_compliance_needs_the_link_masses():
                                  joint_compliance=urdf, urdf_tip="ball_link")
     with pytest.raises(kincal.InputError, match="no tool position 'nowhere'"):
         kincal.calibrate_sockets(model, str(PANDA / "panda_1"), train=["nowhere"])
+
+
+def test_published_protocol_equals_the_program(cli, tmp_path, json_close):
+    """Trained on panda_2's front_center and tested on seven of the other eight positions."""
+    urdf = str(PANDA / "panda.urdf")
+    seven = ["back_left", "back_right", "front_left", "front_right", "mid-high", "mid_left",
+             "mid_right"]
+    model = kincal.load_model(urdf, urdf_tip="ball_link")
+    ours = kincal.calibrate_sockets(model, str(PANDA / "panda_2"), socket_distance_mm=50.0,
+                                    train=["front_center"], test=seven).to_dict()
+    _, theirs = cli("calibrate", "--model", urdf, "--urdf-tip", "ball_link", "--sockets",
+                    PANDA / "panda_2", "--socket-distance", "50mm", "--train", "front_center",
+                    "--test", ",".join(seven), "--cross-validate", "none", "--no-report", "-o",
+                    tmp_path / "cal.yaml", "--json", tmp_path / "r.json",
+                    json_path=tmp_path / "r.json")
+    assert ours["test_positions"] == seven
+    for part in ("selection", "calibration", "test"):
+        json_close(ours[part], theirs[part])
+    with pytest.raises(kincal.InputError, match="also trained on"):
+        kincal.calibrate_sockets(model, str(PANDA / "panda_2"), train=["high"], test=["high"])
