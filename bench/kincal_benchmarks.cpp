@@ -1,6 +1,7 @@
 // kincal benchmarks: the kinematics kernels, the identifiability analysis, whole calibrations
 // against the Ceres comparator, calibrations of 100 to 10,000 poses, a 7-axis robot and a Monte
-// Carlo study of 1,000 simulated calibrations.
+// Carlo study of 1,000 simulated calibrations, and the ball-in-socket (constraint) calibration
+// with its parameter choice.
 //
 //   build/bench/kincal_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 //
@@ -35,6 +36,8 @@
 #include "kincal/identify/levenberg_marquardt.hpp"
 #include "kincal/campaign/monte_carlo.hpp"
 #include "kincal/campaign/simulation.hpp"
+#include "kincal/campaign/constraint_simulation.hpp"
+#include "kincal/identify/constraint_pipeline.hpp"
 
 namespace kincal::bench {
 namespace {
@@ -207,6 +210,54 @@ void nestedLeaveOneOut(benchmark::State& state, const std::string& model_name, i
   state.counters["folds"] = cv.fold_count;
 }
 
+// A Panda's ball-in-socket campaign: `positions` plate positions of 2 sockets x 30
+// configurations, errors of 1 mm and 1 mrad, 0.02 mm contact noise (cached).
+const ConstraintSet& socketCampaign(int positions) {
+  static std::map<int, ConstraintSet> cache;
+  auto found = cache.find(positions);
+  if (found != cache.end()) return found->second;
+  const KinematicModel model = builtinModel("panda");
+  Random rng(20250312 + static_cast<std::uint64_t>(positions));
+  SocketSimulationOptions o;
+  o.positions = positions;
+  o.configurations_per_socket = 30;
+  o.contact_noise_mm = 0.02;
+  ConstraintSet set =
+      simulateConstraintData(model, drawParameterErrors(model, {1.0, 1e-3}, rng), o, rng);
+  return cache.emplace(positions, std::move(set)).first->second;
+}
+
+// The whole constraint calibration, as `calibrate --sockets` runs it: start, analysis, the
+// parameter choice by `rule` (the default: the prior's width by cross-validation), fit.
+void constraintRun(benchmark::State& state, int positions, ConstraintRule rule) {
+  const KinematicModel model = builtinModel("panda");
+  const ConstraintSet& set = socketCampaign(positions);
+  ConstraintRunOptions options;
+  options.rule = rule;
+  ConstraintRun run;
+  for (auto _ : state) {
+    run = runConstraintCalibration(model, set, defaultFreeParameters(model), options);
+    benchmark::DoNotOptimize(run.result.error.data());
+  }
+  if (!run.result.usable()) state.SkipWithError(run.result.message.c_str());
+  state.counters["parameters"] = static_cast<double>(run.result.parameters.size());
+  state.counters["prior_scale"] = run.prior_scale;
+}
+
+// The cross-validation of the whole run by tool position, the choice nested in each fold.
+void constraintNestedCrossValidation(benchmark::State& state, int positions) {
+  const KinematicModel model = builtinModel("panda");
+  const ConstraintSet& set = socketCampaign(positions);
+  ConstraintCrossValidation cv;
+  for (auto _ : state) {
+    cv = crossValidateRun(model, set, defaultFreeParameters(model), {},
+                          ConstraintSplit::kByToolPosition);
+    benchmark::DoNotOptimize(cv.mean_after_mm);
+  }
+  if (cv.unusable_folds > 0) state.SkipWithError("a fold could not be used");
+  state.counters["folds"] = static_cast<double>(cv.folds.size());
+}
+
 void monteCarlo(benchmark::State& state, const std::string& model_name, int trials, int threads) {
   const KinematicModel model = builtinModel(model_name);
   MonteCarloOptions options;
@@ -354,6 +405,17 @@ void registerAll() {
   }
   RegisterBenchmark(("pipeline_paper/" + paper + "/30").c_str(), paperPipeline, paper, 30)
       ->Unit(benchmark::kMicrosecond);
+  for (int positions : {1, 3}) {
+    const std::string where = "constraint_run/panda/" + std::to_string(positions) + "-positions/";
+    RegisterBenchmark((where + "cv").c_str(), constraintRun, positions,
+                      ConstraintRule::kCrossValidatedPrior)
+        ->Unit(benchmark::kMillisecond);
+    RegisterBenchmark((where + "paper").c_str(), constraintRun, positions,
+                      ConstraintRule::kConditionNumber)
+        ->Unit(benchmark::kMillisecond);
+  }
+  RegisterBenchmark("constraint_nested_cv/panda/3-positions", constraintNestedCrossValidation, 3)
+      ->Unit(benchmark::kMillisecond);
   // Time against the number of poses, for the linearity of the solver.
   for (int poses : {100, 300, 3000}) {
     RegisterBenchmark(("solve/" + paper + "/" + std::to_string(poses) + "/kincal").c_str(),
