@@ -64,39 +64,6 @@ SocketReadOptions readOptions(const ConstraintCliOptions& o) {
   return r;
 }
 
-void checkPositions(const ConstraintSet& set, const std::vector<std::string>& names,
-                    const char* option) {
-  const std::vector<std::string> known = toolPositions(set);
-  for (const std::string& name : names) {
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
-      std::string list;
-      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw InputError(fmt::format("{}: no tool position '{}'; the data have {}", option, name, list));
-    }
-  }
-}
-
-/// --train and --test: known positions, --test only with --train and apart from it.
-void checkTrainAndTest(const ConstraintSet& set, const ConstraintCliOptions& o) {
-  checkPositions(set, o.train, "--train");
-  checkPositions(set, o.test, "--test");
-  if (!o.test.empty() && o.train.empty()) {
-    throw InputError("--test needs --train: without it every tool position is fitted");
-  }
-  for (const std::string& name : o.test) {
-    if (std::find(o.train.begin(), o.train.end(), name) != o.train.end()) {
-      throw InputError(fmt::format("--test: tool position '{}' is also trained on (--train)", name));
-    }
-  }
-}
-
-/// The held-out positions: --test, or every position not trained on.
-ConstraintSet heldOutSet(const ConstraintSet& all, const ConstraintCliOptions& o) {
-  if (o.train.empty()) return ConstraintSet();
-  if (!o.test.empty()) return selectPositions(all, o.test, true);
-  return selectPositions(all, o.train, false);
-}
-
 /// The cross-validation asked for, or none.
 std::optional<ConstraintCrossValidationOptions> crossValidation(const std::string& text,
                                                                 const ConstraintSet& train) {
@@ -287,19 +254,6 @@ ConstraintSet readConstraints(const ConstraintCliOptions& o, const KinematicMode
 
 namespace {
 
-/// The run's settings from the command line.
-ConstraintRunOptions runOptions(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared,
-                                const GravityModel& gravity) {
-  ConstraintRunOptions run;
-  run.rule = parseConstraintRule(shared.select, "--select");
-  run.condition_threshold = shared.threshold;
-  run.solver.max_iterations = shared.max_iterations;
-  run.solver.outlier_factor = o.outlier_factor;
-  run.solver.compliance_gravity = gravity;
-  run.validate();
-  return run;
-}
-
 void printRun(const ConstraintRun& run, const ConstraintRunOptions& options) {
   for (const std::string& w : run.analysis.warnings) fmt::print("{}\n", w);
   fmt::print("{}", describeIdentifiability(run.analysis.analysis, run.analysis_threshold));
@@ -441,12 +395,14 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
   ConstraintSet all = readConstraints(o, model);
   if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
   validateConstraintSet(all, model);
-  checkTrainAndTest(all, o);
+  const PositionSplit split = splitByPosition(all, o.train, o.test, "--train", "--test");
+  const ConstraintSet& train = split.train;
+  const ConstraintSet& test = split.test;
   const GravityModel gravity = complianceGravity(o, shared, all);
-  const ConstraintRunOptions options = runOptions(o, shared, gravity);
+  const ConstraintRunOptions options =
+      constraintRunOptions(parseConstraintRule(shared.select, "--select"), shared.threshold,
+                           shared.max_iterations, o.outlier_factor, gravity);
   requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
-  const ConstraintSet train = o.train.empty() ? all : selectPositions(all, o.train, true);
-  const ConstraintSet test = heldOutSet(all, o);
   printInputs(model, all, o, shared);
 
   const std::vector<int> candidates = chooseCandidates(model, shared.free, shared.fixed);

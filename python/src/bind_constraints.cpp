@@ -50,21 +50,6 @@ ConstraintSet readSockets(const KinematicModel& model, const std::string& socket
   read.distance_sigma_mm = s.distance_sigma_mm;
   ConstraintSet set = readSocketFolder(sockets, model, read);
   validateConstraintSet(set, model);
-  const std::vector<std::string> known = toolPositions(set);
-  for (const std::vector<std::string>* names : {&s.train, &s.test}) {
-    const char* what = names == &s.train ? "train" : "test";
-    for (const std::string& name : *names) {
-      if (std::find(known.begin(), known.end(), name) == known.end()) {
-        throw InputError(std::string(what) + ": no tool position '" + name + "' in " + sockets);
-      }
-      if (names == &s.test && std::find(s.train.begin(), s.train.end(), name) != s.train.end()) {
-        throw InputError("test: tool position '" + name + "' is also trained on");
-      }
-    }
-  }
-  if (!s.test.empty() && s.train.empty()) {
-    throw InputError("test needs train: without it every tool position is fitted");
-  }
   return set;
 }
 
@@ -80,17 +65,11 @@ py::object calibrateSockets(const KinematicModel& model, const std::string& sock
                             const SocketSettings& s) {
   const ConstraintSet all = readSockets(model, sockets, s);
   const GravityModel gravity = gravityFor(s);
-  const ConstraintSet train = s.train.empty() ? all : selectPositions(all, s.train, true);
-  const ConstraintSet test = s.train.empty()  ? ConstraintSet()
-                             : s.test.empty() ? selectPositions(all, s.train, false)
-                                              : selectPositions(all, s.test, true);
-  ConstraintRunOptions options;
-  options.rule = parseConstraintRule(s.select, "select");
-  options.condition_threshold = s.threshold;
-  options.solver.max_iterations = s.max_iterations;
-  options.solver.outlier_factor = s.outliers;
-  options.solver.compliance_gravity = gravity;
-  options.validate();
+  const PositionSplit split = splitByPosition(all, s.train, s.test);
+  const ConstraintSet& train = split.train;
+  const ConstraintSet& test = split.test;
+  const ConstraintRunOptions options = constraintRunOptions(
+      parseConstraintRule(s.select, "select"), s.threshold, s.max_iterations, s.outliers, gravity);
 
   ConstraintRun run;
   {

@@ -67,6 +67,19 @@ void ConstraintRunOptions::validate() const {
   solver.validate();
 }
 
+ConstraintRunOptions constraintRunOptions(ConstraintRule rule, double condition_threshold,
+                                          int max_iterations, double outlier_factor,
+                                          const GravityModel& compliance_gravity) {
+  ConstraintRunOptions o;
+  o.rule = rule;
+  o.condition_threshold = condition_threshold;
+  o.solver.max_iterations = max_iterations;
+  o.solver.outlier_factor = outlier_factor;
+  o.solver.compliance_gravity = compliance_gravity;
+  o.validate();
+  return o;
+}
+
 ConstraintRun runConstraintCalibration(const KinematicModel& model, const ConstraintSet& set,
                                        const std::vector<int>& candidates,
                                        const ConstraintRunOptions& options) {

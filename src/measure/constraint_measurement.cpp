@@ -150,6 +150,44 @@ std::vector<std::string> toolPositions(const ConstraintSet& set) {
   return out;
 }
 
+namespace {
+
+void requireKnownPositions(const ConstraintSet& set, const std::vector<std::string>& names,
+                           const std::string& setting) {
+  const std::vector<std::string> known = toolPositions(set);
+  for (const std::string& name : names) {
+    if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw InputError(fmt::format("{}: no tool position '{}'; the data have {}", setting, name, list));
+  }
+}
+
+}  // namespace
+
+PositionSplit splitByPosition(const ConstraintSet& set, const std::vector<std::string>& train,
+                              const std::vector<std::string>& test,
+                              const std::string& train_setting, const std::string& test_setting) {
+  requireKnownPositions(set, train, train_setting);
+  requireKnownPositions(set, test, test_setting);
+  if (!test.empty() && train.empty()) {
+    throw InputError(fmt::format("{} needs {}: without it every tool position is fitted",
+                                 test_setting, train_setting));
+  }
+  for (const std::string& name : test) {
+    if (std::find(train.begin(), train.end(), name) != train.end()) {
+      throw InputError(fmt::format("{}: tool position '{}' is also trained on ({})", test_setting,
+                                   name, train_setting));
+    }
+  }
+  PositionSplit split;
+  split.train = train.empty() ? set : selectPositions(set, train, true);
+  if (!train.empty()) {
+    split.test = test.empty() ? selectPositions(set, train, false) : selectPositions(set, test, true);
+  }
+  return split;
+}
+
 ConstraintSet selectPositions(const ConstraintSet& set, const std::vector<std::string>& positions,
                               bool keep) {
   ConstraintSet out;

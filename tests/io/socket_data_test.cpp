@@ -48,6 +48,37 @@ TEST(SocketData, ReadsThePandaRecordingsAsTheyAre) {
   EXPECT_EQ(held_out.distances.size(), 2u);
 }
 
+
+TEST(SocketData, SplitByToolPositionTrainsOnSomeAndTestsOnOthers) {
+  const KinematicModel model = builtinModel("panda");
+  SocketReadOptions o;
+  o.socket_distance_mm = 50.0;
+  const ConstraintSet set = readSocketFolder(pandaFolder(), model, o);
+  const PositionSplit all = splitByPosition(set, {}, {});
+  EXPECT_EQ(configurationCount(all.train), 182);
+  EXPECT_TRUE(all.test.groups.empty());
+  const PositionSplit rest = splitByPosition(set, {"front"}, {});
+  EXPECT_EQ(toolPositions(rest.train), std::vector<std::string>{"front"});
+  EXPECT_EQ(toolPositions(rest.test), (std::vector<std::string>{"back-high", "right"}));
+  EXPECT_EQ(rest.train.distances.size(), 1u);
+  const PositionSplit one = splitByPosition(set, {"front"}, {"right"});
+  EXPECT_EQ(toolPositions(one.test), std::vector<std::string>{"right"});
+  EXPECT_EQ(one.test.distances.size(), 1u);
+  const auto message = [&](const std::vector<std::string>& train,
+                           const std::vector<std::string>& test) {
+    try {
+      splitByPosition(set, train, test, "--train", "--test");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message({"left"}, {}),
+            "--train: no tool position 'left'; the data have back-high, front, right");
+  EXPECT_EQ(message({"front"}, {"front"}),
+            "--test: tool position 'front' is also trained on (--train)");
+  EXPECT_EQ(message({}, {"right"}), "--test needs --train: without it every tool position is fitted");
+}
 TEST(SocketData, NominalModelPutsEachSocketInACloudOfMillimetres) {
   // The nominal Panda with the ball about 133.5 mm below the flange (hand 103.4 mm + ball
   // 30.1 mm): the consistency error of the raw recordings is a few mm, as the data's README says.

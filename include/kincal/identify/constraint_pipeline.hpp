@@ -66,6 +66,13 @@ struct ConstraintRun {
 
 };
 
+/// The settings the program and the Python module expose, checked: the rule, the paper's
+/// threshold, the iteration limit, the outlier factor (0: none) and the masses for the joint
+/// compliance (none: rigid joints).
+ConstraintRunOptions constraintRunOptions(ConstraintRule rule, double condition_threshold,
+                                          int max_iterations, double outlier_factor,
+                                          const GravityModel& compliance_gravity);
+
 /// Runs the calibration of `set` (valid) from `candidates`.
 ConstraintRun runConstraintCalibration(const KinematicModel& model, const ConstraintSet& set,
                                        const std::vector<int>& candidates,

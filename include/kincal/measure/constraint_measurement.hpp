@@ -99,6 +99,22 @@ std::vector<std::string> toolPositions(const ConstraintSet& set);
 ConstraintSet selectPositions(const ConstraintSet& set, const std::vector<std::string>& positions,
                               bool keep);
 
+/// The training and held-out rows of a train-and-test run.
+struct PositionSplit {
+  ConstraintSet train;  ///< the positions trained on (all of them when none are named)
+  ConstraintSet test;   ///< those named as test, or every other one; empty without training ones
+};
+
+/// Splits `set` by tool position: `train` the positions to fit (empty: all), `test` the held-out
+/// ones to report (empty: every one not trained on). Throws InputError, naming the setting as
+/// `train_setting` / `test_setting` ("--train" for the program), when a position is unknown
+/// (the known ones listed), is both trained on and tested, or a test is named without training
+/// positions.
+PositionSplit splitByPosition(const ConstraintSet& set, const std::vector<std::string>& train,
+                              const std::vector<std::string>& test,
+                              const std::string& train_setting = "train",
+                              const std::string& test_setting = "test");
+
 /// Throws InputError when the set cannot be used with `model`: no groups; a group with fewer
 /// than 2 configurations (3 for a plane), a wrong joint count or non-finite values; a group
 /// whose configurations are all identical (it constrains nothing); a distance naming a group
