@@ -124,6 +124,8 @@ add_library(kincal
   src/io/study_figures.cpp
   src/io/plan_csv.cpp
   src/io/calibration_report.cpp
+  src/io/constraint_report.cpp
+  src/io/detail/json_fields.cpp
   src/io/socket_data.cpp
   src/io/constraint_files.cpp
   ${KINCAL_BUILTIN_CPP}

@@ -51,6 +51,7 @@ kincal_add_test(identify constraint_compliance_calibration_test)
 kincal_add_test(identify constraint_validation_test)
 kincal_add_test(campaign constraint_simulation_test)
 kincal_add_test(io socket_data_test)
+kincal_add_test(io constraint_report_test)
 kincal_add_test(identify numerical_robustness_test)
 
 # Files and models

@@ -74,6 +74,7 @@
 #include "kincal/io/setting_text.hpp"
 #include "kincal/io/calibration_report.hpp"
 #include "kincal/io/constraint_files.hpp"
+#include "kincal/io/constraint_report.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
 #include "kincal/io/json_report.hpp"
 #include "kincal/io/measurement_csv.hpp"
