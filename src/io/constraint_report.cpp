@@ -53,6 +53,16 @@ std::string collapsedList(const std::string& summary, const std::vector<std::str
          "\n</details>\n\n";
 }
 
+// A table under its heading, collapsed under the heading when it has many rows.
+std::string collapsedTable(const std::string& heading, const std::string& header,
+                           const std::vector<std::string>& rows) {
+  std::string body = header;
+  for (const std::string& r : rows) body += r;
+  if (rows.size() <= kListedInline) return heading + ":\n\n" + body + "\n";
+  return fmt::format("<details><summary>{} ({} rows, click to show)</summary>\n\n{}\n</details>\n\n",
+                     heading, rows.size(), body);
+}
+
 // A parameter value in the unit a person reads: lengths in mm, angles in mrad.
 std::string parameterValue(double value, const std::string& unit, bool sign) {
   if (unit == "rad") return fmt::format(sign ? "{:+.4f} mrad" : "{:.4f} mrad", value * 1e3);
@@ -104,30 +114,33 @@ std::string removedTables(const JsonField& a) {
   const std::map<std::string, JsonField> steps = removalSteps(a);
   const std::vector<std::string> unobservable =
       a.has("unobservable") ? a.texts("unobservable") : std::vector<std::string>{};
-  std::string md;
-  if (!unobservable.empty()) {
-    md += "Not observable from constraint rows (no effect on any residual):\n\n"
-          "| parameter | reason |\n|---|---|\n";
-    for (const std::string& n : unobservable) {
-      const auto s = steps.find(n);
-      md += fmt::format("| `{}` | {} |\n", n, s == steps.end() ? "–" : s->second.text("explanation"));
-    }
-    md += "\n";
+  std::vector<std::string> unseen, eliminated;
+  for (const std::string& n : unobservable) {
+    const auto s = steps.find(n);
+    unseen.push_back(
+        fmt::format("| `{}` | {} |\n", n, s == steps.end() ? "–" : s->second.text("explanation")));
   }
-  std::string rows;
   for (const std::string& n : a.texts("removed")) {
     if (std::find(unobservable.begin(), unobservable.end(), n) != unobservable.end()) continue;
     const auto s = steps.find(n);
-    if (s == steps.end()) {
-      rows += fmt::format("| `{}` | – | – |\n", n);
-      continue;
-    }
-    rows += fmt::format("| `{}` | {} → {} | {} |\n", n, general(s->second.number("condition_before")),
-                        general(s->second.number("condition_after")), s->second.text("explanation"));
+    eliminated.push_back(
+        s == steps.end()
+            ? fmt::format("| `{}` | – | – |\n", n)
+            : fmt::format("| `{}` | {} → {} | {} |\n", n, general(s->second.number("condition_before")),
+                          general(s->second.number("condition_after")),
+                          s->second.text("explanation")));
   }
-  if (!rows.empty()) {
-    md += "Removed by the elimination loop, in order, and why (k: condition number of the scaled "
-          "Jacobian):\n\n| parameter | k before → after | reason |\n|---|---|---|\n" + rows + "\n";
+  std::string md;
+  if (!unseen.empty()) {
+    md += collapsedTable(fmt::format("{} parameters not observable from constraint rows (no "
+                                     "effect on any residual)", unseen.size()),
+                         "| parameter | reason |\n|---|---|\n", unseen);
+  }
+  if (!eliminated.empty()) {
+    md += collapsedTable(fmt::format("{} parameters removed by the elimination loop, in order, "
+                                     "and why (k: condition number of the scaled Jacobian)",
+                                     eliminated.size()),
+                         "| parameter | k before → after | reason |\n|---|---|---|\n", eliminated);
   }
   return md;
 }
