@@ -59,8 +59,9 @@ std::string collapsedTable(const std::string& heading, const std::string& header
   std::string body = header;
   for (const std::string& r : rows) body += r;
   if (rows.size() <= kListedInline) return heading + ":\n\n" + body + "\n";
-  return fmt::format("<details><summary>{} ({} rows, click to show)</summary>\n\n{}\n</details>\n\n",
-                     heading, rows.size(), body);
+  return fmt::format(
+      "<details><summary>{} ({} rows, click to show)</summary>\n\n{}\n</details>\n\n", heading,
+      rows.size(), body);
 }
 
 // A parameter value in the unit a person reads: lengths in mm, angles in mrad.
@@ -123,17 +124,18 @@ std::string removedTables(const JsonField& a) {
   for (const std::string& n : a.texts("removed")) {
     if (std::find(unobservable.begin(), unobservable.end(), n) != unobservable.end()) continue;
     const auto s = steps.find(n);
-    eliminated.push_back(
-        s == steps.end()
-            ? fmt::format("| `{}` | – | – |\n", n)
-            : fmt::format("| `{}` | {} → {} | {} |\n", n, general(s->second.number("condition_before")),
-                          general(s->second.number("condition_after")),
-                          s->second.text("explanation")));
+    eliminated.push_back(s == steps.end()
+                             ? fmt::format("| `{}` | – | – |\n", n)
+                             : fmt::format("| `{}` | {} → {} | {} |\n", n,
+                                           general(s->second.number("condition_before")),
+                                           general(s->second.number("condition_after")),
+                                           s->second.text("explanation")));
   }
   std::string md;
   if (!unseen.empty()) {
     md += collapsedTable(fmt::format("{} parameters not observable from constraint rows (no "
-                                     "effect on any residual)", unseen.size()),
+                                     "effect on any residual)",
+                                     unseen.size()),
                          "| parameter | reason |\n|---|---|\n", unseen);
   }
   if (!eliminated.empty()) {
@@ -160,8 +162,9 @@ std::string identifiabilitySection(const JsonField& doc) {
                     general(a.number("condition_initial")), general(a.number("condition_final")),
                     a.integer("numerical_rank"));
   if (a.has("length_reference") && !a.flag("length_reference")) {
-    md += "**No length reference**: the data hold no known distance, so the scale is not "
-          "observable.\n\n";
+    md +=
+        "**No length reference**: the data hold no known distance, so the scale is not "
+        "observable.\n\n";
   }
   if (a.has("warnings") && a.at("warnings").size() > 0) {
     md += "Warnings:\n\n";
@@ -228,7 +231,8 @@ std::string candidateTable(const JsonField& candidates) {
   for (size_t i = 0; i < candidates.size(); ++i) {
     const nlohmann::json& c = candidates.item(i).value();
     md += "|";
-    for (const std::string& k : keys) md += " " + candidateCell(c.contains(k) ? &c.at(k) : nullptr) + " |";
+    for (const std::string& k : keys)
+      md += " " + candidateCell(c.contains(k) ? &c.at(k) : nullptr) + " |";
     md += "\n";
   }
   return md + "\n";
@@ -242,7 +246,8 @@ std::string selectionSection(const JsonField& doc) {
   std::vector<std::string> facts;
   if (s.has("rule")) facts.push_back(fmt::format("rule `{}`", s.text("rule")));
   if (s.has("prior_scale")) {
-    facts.push_back(fmt::format("prior width chosen: {:.4g} × the tolerance", s.number("prior_scale")));
+    facts.push_back(
+        fmt::format("prior width chosen: {:.4g} × the tolerance", s.number("prior_scale")));
   }
   if (s.has("split")) facts.push_back("held-out error by " + s.text("split"));
   if (!facts.empty()) md += joined(facts) + ".\n\n";
@@ -258,8 +263,9 @@ std::string solverSection(const JsonField& doc) {
   md += fmt::format("- status: {} ({})\n", c.text("status"), c.text("message"));
   md += fmt::format("- iterations: {}\n", c.integer("iterations"));
   if (c.has("initial_cost") && c.has("final_cost")) {
-    md += fmt::format("- cost (half the sum of squared residuals in sigmas, dimensionless): {} → {}\n",
-                      general(c.number("initial_cost")), general(c.number("final_cost")));
+    md += fmt::format(
+        "- cost (half the sum of squared residuals in sigmas, dimensionless): {} → {}\n",
+        general(c.number("initial_cost")), general(c.number("final_cost")));
   }
   if (c.has("degrees_of_freedom")) {
     md += fmt::format("- degrees of freedom: {}\n", c.integer("degrees_of_freedom"));
@@ -304,14 +310,16 @@ std::string parameterSection(const JsonField& doc) {
   const JsonField p = doc.at("calibration").at("parameters");
   std::string md = "## Identified parameters\n\n";
   if (p.keys().empty()) return md + "None.\n\n";
-  md += "Errors added to the nominal model (angles in mrad), with their standard errors.\n\n"
-        "| parameter | identified error | ± σ |\n|---|---:|---:|\n";
+  md +=
+      "Errors added to the nominal model (angles in mrad), with their standard errors.\n\n"
+      "| parameter | identified error | ± σ |\n|---|---:|---:|\n";
   for (const std::string& name : parameterOrder(doc, p)) {
     const JsonField v = p.at(name);
     const std::string unit = v.text("unit");
     const std::string se =
         v.has("standard_error") ? parameterValue(v.number("standard_error"), unit, false) : "–";
-    md += fmt::format("| `{}` | {} | {} |\n", name, parameterValue(v.number("value"), unit, true), se);
+    md += fmt::format("| `{}` | {} | {} |\n", name, parameterValue(v.number("value"), unit, true),
+                      se);
   }
   return md + "\n";
 }
@@ -320,17 +328,19 @@ std::string complianceSection(const JsonField& doc) {
   const JsonField c = doc.at("calibration");
   if (!c.has("joint_compliance") || c.at("joint_compliance").keys().empty()) return "";
   const JsonField joints = c.at("joint_compliance");
-  std::string md = "## Joint compliance under gravity\n\n"
-                   "Each joint read as q + c τ(q), τ the gravity torque of the links.\n\n"
-                   "| joint | compliance c | ± σ | stiffness 1/c |\n|---|---:|---:|---:|\n";
+  std::string md =
+      "## Joint compliance under gravity\n\n"
+      "Each joint read as q + c τ(q), τ the gravity torque of the links.\n\n"
+      "| joint | compliance c | ± σ | stiffness 1/c |\n|---|---:|---:|---:|\n";
   for (const std::string& name : joints.keys()) {
     const JsonField j = joints.at(name);
     const std::string unit = j.text("unit");
-    md += fmt::format("| `{}` | {} | {} | {} |\n", name, complianceValue(j.number("value"), unit),
-                      j.has("standard_error") ? complianceValue(j.number("standard_error"), unit) : "–",
-                      j.has("stiffness_kNm_per_rad")
-                          ? fmt::format("{:.1f} kN m/rad", j.number("stiffness_kNm_per_rad"))
-                          : "–");
+    md += fmt::format(
+        "| `{}` | {} | {} | {} |\n", name, complianceValue(j.number("value"), unit),
+        j.has("standard_error") ? complianceValue(j.number("standard_error"), unit) : "–",
+        j.has("stiffness_kNm_per_rad")
+            ? fmt::format("{:.1f} kN m/rad", j.number("stiffness_kNm_per_rad"))
+            : "–");
   }
   return md + "\n";
 }
@@ -361,8 +371,8 @@ std::string positionRows(const std::string& label, const JsonField& accuracy) {
                       fixed(a.number("consistency_mm")), fixed(b.number("distance_error_mm")),
                       fixed(a.number("distance_error_mm")));
   }
-  md += fmt::format("| {} | all (mean over positions {} → {}) | {} | {} → {} | max {} → {} |\n", label,
-                    fixed(before.number("position_mean_consistency_mm")),
+  md += fmt::format("| {} | all (mean over positions {} → {}) | {} | {} → {} | max {} → {} |\n",
+                    label, fixed(before.number("position_mean_consistency_mm")),
                     fixed(after.number("position_mean_consistency_mm")), configurations,
                     fixed(before.number("consistency_mm")), fixed(after.number("consistency_mm")),
                     fixed(before.number("max_distance_error_mm")),
@@ -379,8 +389,9 @@ std::string groupRows(const std::string& label, const JsonField& accuracy) {
     const JsonField b = matching(before, "name", a.text("name"), i);
     md += fmt::format("| {} | `{}` | {} | {} → {} | {} → {} | {} → {} |\n", label, a.text("name"),
                       a.integer("configurations"), fixed(b.number("mean_mm")),
-                      fixed(a.number("mean_mm")), fixed(b.number("rms_mm")), fixed(a.number("rms_mm")),
-                      fixed(b.number("max_mm")), fixed(a.number("max_mm")));
+                      fixed(a.number("mean_mm")), fixed(b.number("rms_mm")),
+                      fixed(a.number("rms_mm")), fixed(b.number("max_mm")),
+                      fixed(a.number("max_mm")));
   }
   return md;
 }
@@ -403,8 +414,8 @@ std::string withoutOutlierRows(const std::string& label, const JsonField& report
 
 std::string withoutOutliersTable(const JsonField& doc) {
   std::string rows;
-  const bool fitted_outliers = doc.at("calibration").has("outliers") &&
-                               doc.at("calibration").at("outliers").size() > 0;
+  const bool fitted_outliers =
+      doc.at("calibration").has("outliers") && doc.at("calibration").at("outliers").size() > 0;
   if (doc.has("train_without_outliers") && fitted_outliers) {
     rows += withoutOutlierRows("train, outliers set aside", doc.at("train_without_outliers"));
   }
@@ -419,18 +430,21 @@ std::string withoutOutliersTable(const JsonField& doc) {
 
 template <typename FigureText>
 std::string consistencySection(const JsonField& doc, const FigureText& figure) {
-  std::string md = "## Consistency before and after\n\n"
-                   "Consistency: mean distance (mm) of the predicted ball centre from its socket's "
-                   "centroid. Distance error: the predicted distance between sockets against the "
-                   "known one (mm). Nominal model → calibrated.\n\n";
-  md += "| set | tool position | configurations | consistency (mm) | distance error (mm) |\n"
-        "|---|---|---:|---:|---:|\n";
+  std::string md =
+      "## Consistency before and after\n\n"
+      "Consistency: mean distance (mm) of the predicted ball centre from its socket's "
+      "centroid. Distance error: the predicted distance between sockets against the "
+      "known one (mm). Nominal model → calibrated.\n\n";
+  md +=
+      "| set | tool position | configurations | consistency (mm) | distance error (mm) |\n"
+      "|---|---|---:|---:|---:|\n";
   md += positionRows("train", doc.at("train"));
   if (doc.has("test")) md += positionRows("held out", doc.at("test"));
   md += "\n" + withoutOutliersTable(doc);
   md += figure("consistency", "Consistency per tool position, nominal and calibrated (log scale)");
-  md += "Per socket:\n\n| set | socket | configurations | mean (mm) | RMS (mm) | max (mm) |\n"
-        "|---|---|---:|---:|---:|---:|\n";
+  md +=
+      "Per socket:\n\n| set | socket | configurations | mean (mm) | RMS (mm) | max (mm) |\n"
+      "|---|---|---:|---:|---:|---:|\n";
   md += groupRows("train", doc.at("train"));
   if (doc.has("test")) md += groupRows("held out", doc.at("test"));
   md += "\n";
@@ -455,22 +469,24 @@ std::string crossValidationSection(const JsonField& doc) {
   const JsonField cv = doc.at("cross_validation");
   const JsonField folds = cv.at("folds");
   std::string md = "## Cross-validation\n\n";
-  md += fmt::format("Split by {}, {} folds{}: each fold is calibrated without its held-out "
-                    "configurations and scored on them. Mean held-out error {} → {}.\n\n",
-                    crossValidationSplit(cv), folds.size(),
-                    cv.has("unusable_folds") && cv.integer("unusable_folds") > 0
-                        ? fmt::format(" ({} unusable)", cv.integer("unusable_folds"))
-                        : "",
-                    mm(cv.number("mean_before_mm")), mm(cv.number("mean_after_mm")));
-  md += "| held out | configurations | parameters | nominal (mm) | calibrated (mm) |\n"
-        "|---|---:|---:|---:|---:|\n";
+  md += fmt::format(
+      "Split by {}, {} folds{}: each fold is calibrated without its held-out "
+      "configurations and scored on them. Mean held-out error {} → {}.\n\n",
+      crossValidationSplit(cv), folds.size(),
+      cv.has("unusable_folds") && cv.integer("unusable_folds") > 0
+          ? fmt::format(" ({} unusable)", cv.integer("unusable_folds"))
+          : "",
+      mm(cv.number("mean_before_mm")), mm(cv.number("mean_after_mm")));
+  md +=
+      "| held out | configurations | parameters | nominal (mm) | calibrated (mm) |\n"
+      "|---|---:|---:|---:|---:|\n";
   for (size_t i = 0; i < folds.size(); ++i) {
     const JsonField f = folds.item(i);
     const bool usable = !f.has("usable") || f.flag("usable");
-    md += fmt::format("| {} | {} | {} | {} | {} |\n", f.text("held_out"), f.integer("configurations"),
-                      f.has("parameters") ? fmt::format("{}", f.integer("parameters")) : "–",
-                      fixed(f.number("before_mm")),
-                      usable ? fixed(f.number("after_mm")) : "unusable");
+    md += fmt::format(
+        "| {} | {} | {} | {} | {} |\n", f.text("held_out"), f.integer("configurations"),
+        f.has("parameters") ? fmt::format("{}", f.integer("parameters")) : "–",
+        fixed(f.number("before_mm")), usable ? fixed(f.number("after_mm")) : "unusable");
   }
   return md + "\n";
 }
@@ -496,7 +512,8 @@ Figure consistencyFigure(const JsonField& doc) {
     const JsonField after = accuracy.at("after").at("positions");
     for (size_t i = 0; i < after.size(); ++i) {
       const JsonField a = after.item(i);
-      const JsonField b = matching(accuracy.at("before").at("positions"), "position", a.text("position"), i);
+      const JsonField b =
+          matching(accuracy.at("before").at("positions"), "position", a.text("position"), i);
       x += 1.0;
       nominal.x.push_back(x - 0.2);
       calibrated.x.push_back(x + 0.2);

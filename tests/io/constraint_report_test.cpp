@@ -3,6 +3,8 @@
 // the library and written as the program writes its JSON; the report shows that run's numbers,
 // the configurations the disturbance put out of place, and its figures; documents that lack a
 // required key or folders that cannot be written are refused with a message naming them.
+#include "kincal/io/constraint_report.hpp"
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -16,7 +18,6 @@
 #include "kincal/identify/constraint_validation.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/builtin_models.hpp"
-#include "kincal/io/constraint_report.hpp"
 #include "kincal/measure/constraint_compliance.hpp"
 #include "kincal/measure/constraint_metrics.hpp"
 #include "test_support.hpp"
@@ -96,19 +97,20 @@ SocketRun calibrateRun() {
   ConstraintCrossValidationOptions cvo;
   cvo.analysis = analysis_options;
   cvo.solver = solver;
-  run.doc = {{"model", model.name},
-             {"sockets", "simulated/panda"},
-             {"train_positions", run.train_positions},
-             {"identifiability", toJson(analysis)},
-             {"calibration", toJson(run.result, model)},
-             {"train", accuracyJson(run.train_before, run.train_after)},
-             {"train_without_outliers",
-              toJson(constraintConsistency(model, real(run.result.fitted), run.result.error))},
-             {"test_positions", run.test_positions},
-             {"test", accuracyJson(run.test_before, run.test_after)},
-             {"test_without_outliers", toJson(constraintConsistency(model, real(kept), run.result.error))},
-             {"test_outliers", removed},
-             {"cross_validation", toJson(crossValidateConstraints(model, train, candidates, cvo))}};
+  run.doc = {
+      {"model", model.name},
+      {"sockets", "simulated/panda"},
+      {"train_positions", run.train_positions},
+      {"identifiability", toJson(analysis)},
+      {"calibration", toJson(run.result, model)},
+      {"train", accuracyJson(run.train_before, run.train_after)},
+      {"train_without_outliers",
+       toJson(constraintConsistency(model, real(run.result.fitted), run.result.error))},
+      {"test_positions", run.test_positions},
+      {"test", accuracyJson(run.test_before, run.test_after)},
+      {"test_without_outliers", toJson(constraintConsistency(model, real(kept), run.result.error))},
+      {"test_outliers", removed},
+      {"cross_validation", toJson(crossValidateConstraints(model, train, candidates, cvo))}};
   return run;
 }
 
@@ -149,7 +151,8 @@ TEST(ConstraintReport, TheRunCalibratesAndFindsTheDisturbedRecording) {
 TEST(ConstraintReport, ShowsTheRunsNumbersAndFigures) {
   const SocketRun& run = theRun();
   const std::string folder = testing::makeTempDir("constraint_report") + "/report";
-  const std::vector<std::string> files = writeConstraintReport(run.doc, folder, "kincal calibrate x");
+  const std::vector<std::string> files =
+      writeConstraintReport(run.doc, folder, "kincal calibrate x");
   const std::string md = testing::slurp(folder + "/report.md");
   ASSERT_FALSE(md.empty());
   EXPECT_NE(std::find(files.begin(), files.end(), folder + "/report.md"), files.end());
@@ -161,11 +164,11 @@ TEST(ConstraintReport, ShowsTheRunsNumbersAndFigures) {
     EXPECT_TRUE(contains(md, positionRow("train", run.train_before, run.train_after, i))) << md;
   }
   EXPECT_TRUE(contains(md, positionRow("held out", run.test_before, run.test_after, 0))) << md;
-  EXPECT_TRUE(contains(md, fmt::format("| {:.3f} → {:.3f} |", run.train_before.mean_mm,
-                                       run.train_after.mean_mm)));
+  EXPECT_TRUE(contains(
+      md, fmt::format("| {:.3f} → {:.3f} |", run.train_before.mean_mm, run.train_after.mean_mm)));
   // Every configuration the disturbance moved is listed among the outliers.
-  EXPECT_TRUE(contains(md, fmt::format("{} configurations set aside as outliers",
-                                       run.result.outliers.size())));
+  EXPECT_TRUE(contains(
+      md, fmt::format("{} configurations set aside as outliers", run.result.outliers.size())));
   for (const std::string& d : run.disturbed) EXPECT_TRUE(contains(md, "- `" + d + "`")) << d;
   // The base pose cannot be seen by sockets, and the report says why.
   EXPECT_TRUE(contains(md, "| `base.x` | base.x"));
@@ -188,8 +191,8 @@ TEST(ConstraintReport, ParameterValuesCarryTheirUnits) {
     const double value = v["value"].get<double>();
     const bool angle = v["unit"] == "rad";
     angles += angle;
-    const std::string shown = angle ? fmt::format("{:+.4f} mrad", value * 1e3)
-                                    : fmt::format("{:+.4f} mm", value);
+    const std::string shown =
+        angle ? fmt::format("{:+.4f} mrad", value * 1e3) : fmt::format("{:+.4f} mm", value);
     EXPECT_TRUE(contains(md, fmt::format("| `{}` | {} |", name, shown))) << name << " " << shown;
   }
   EXPECT_GT(angles, 0);
@@ -199,9 +202,14 @@ TEST(ConstraintReport, ParameterValuesCarryTheirUnits) {
 TEST(ConstraintReport, RendersTheParameterChoiceWhateverItHolds) {
   nlohmann::json doc = theRun().doc;
   nlohmann::json candidates = nlohmann::json::array();
-  candidates.push_back({{"prior_scale", 1.0}, {"cv_mm", 0.1875}, {"difference_mm", 0.0},
-                        {"standard_error_mm", 0.001}, {"chosen", false}});
-  candidates.push_back({{"prior_scale", 2.0}, {"cv_mm", 0.1901}, {"chosen", true},
+  candidates.push_back({{"prior_scale", 1.0},
+                        {"cv_mm", 0.1875},
+                        {"difference_mm", 0.0},
+                        {"standard_error_mm", 0.001},
+                        {"chosen", false}});
+  candidates.push_back({{"prior_scale", 2.0},
+                        {"cv_mm", 0.1901},
+                        {"chosen", true},
                         {"parameters", 31}});  // a key the report does not know, two missing
   doc["selection"] = {{"rule", "one-standard-error"},
                       {"description", "The smallest prior within one standard error of the best."},

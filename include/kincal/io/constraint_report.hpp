@@ -17,7 +17,6 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
@@ -32,8 +31,7 @@ namespace kincal {
 /// which figures are missing. `command_line` is shown at the top when not empty. Throws
 /// InputError naming the key when a required key is missing or has the wrong type, and when the
 /// folder cannot be created or written.
-std::vector<std::string> writeConstraintReport(const nlohmann::json& doc,
-                                               const std::string& folder,
+std::vector<std::string> writeConstraintReport(const nlohmann::json& doc, const std::string& folder,
                                                const std::string& command_line = "");
 
 /// The Markdown text alone; figures in `figures_drawn` ("consistency", "rows") are embedded by

@@ -3,11 +3,12 @@
 //
 //   const JsonField doc{&document, "", "the JSON of kincal calibrate --sockets"};
 //   const std::string status = doc.at("calibration").text("status");
-//   if (doc.has("test")) { const double mean_mm = doc.at("test").at("after").number("consistency_mm"); }
+//   if (doc.has("test")) {
+//     const double mean_mm = doc.at("test").at("after").number("consistency_mm");
+//   }
 #pragma once
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 #include <vector>
 
