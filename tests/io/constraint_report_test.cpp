@@ -239,6 +239,20 @@ TEST(ConstraintReport, LeavesOutTheSectionsWhoseKeysAreAbsent) {
   EXPECT_TRUE(contains(md, "## Identified parameters"));
 }
 
+TEST(ConstraintReport, CollapsesLongListsOnly) {
+  nlohmann::json doc = theRun().doc;
+  doc["calibration"]["outliers"] = {"s/hole_0: a.csv:1", "s/hole_0: a.csv:2"};
+  EXPECT_TRUE(contains(constraintReportMarkdown(doc, {}),
+                       "2 configurations set aside as outliers and the fit redone:\n\n"
+                       "- `s/hole_0: a.csv:1`\n"));
+  std::vector<std::string> many;
+  for (int i = 1; i <= 12; ++i) many.push_back(fmt::format("s/hole_0: a.csv:{}", i));
+  doc["calibration"]["outliers"] = many;
+  const std::string md = constraintReportMarkdown(doc, {});
+  EXPECT_TRUE(contains(md, "<details><summary>12 configurations set aside as outliers"));
+  EXPECT_TRUE(contains(md, "- `s/hole_0: a.csv:12`\n"));
+}
+
 /// The message of the InputError writeConstraintReport throws, or "" when it does not throw.
 std::string refusal(const nlohmann::json& doc, const std::string& folder) {
   try {
