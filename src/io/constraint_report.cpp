@@ -37,6 +37,13 @@ std::string general(double value) {
   return fmt::format("{:.3g}", value);
 }
 
+// Text from the document inside a table cell: a '|' would end the cell.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
 std::string joined(const std::vector<std::string>& names, const std::string& quote = "") {
   std::string out;
   for (const std::string& n : names) out += (out.empty() ? "" : ", ") + quote + n + quote;
@@ -119,7 +126,7 @@ std::string removedTables(const JsonField& a) {
   for (const std::string& n : unobservable) {
     const auto s = steps.find(n);
     unseen.push_back(
-        fmt::format("| `{}` | {} |\n", n, s == steps.end() ? "–" : s->second.text("explanation")));
+        fmt::format("| `{}` | {} |\n", n, s == steps.end() ? "–" : cell(s->second.text("explanation"))));
   }
   for (const std::string& n : a.texts("removed")) {
     if (std::find(unobservable.begin(), unobservable.end(), n) != unobservable.end()) continue;
@@ -129,7 +136,7 @@ std::string removedTables(const JsonField& a) {
                              : fmt::format("| `{}` | {} → {} | {} |\n", n,
                                            general(s->second.number("condition_before")),
                                            general(s->second.number("condition_after")),
-                                           s->second.text("explanation")));
+                                           cell(s->second.text("explanation"))));
   }
   std::string md;
   if (!unseen.empty()) {
@@ -199,8 +206,8 @@ std::string candidateCell(const nlohmann::json* v) {
   if (v->is_boolean()) return v->get<bool>() ? "**yes**" : "";
   if (v->is_number_integer()) return fmt::format("{}", v->get<long long>());
   if (v->is_number()) return fmt::format("{:.4g}", v->get<double>());
-  if (v->is_string()) return v->get<std::string>();
-  return "`" + v->dump() + "`";
+  if (v->is_string()) return cell(v->get<std::string>());
+  return "`" + cell(v->dump()) + "`";
 }
 
 std::string candidateTable(const JsonField& candidates) {
@@ -484,7 +491,7 @@ std::string crossValidationSection(const JsonField& doc) {
     const JsonField f = folds.item(i);
     const bool usable = !f.has("usable") || f.flag("usable");
     md += fmt::format(
-        "| {} | {} | {} | {} | {} |\n", f.text("held_out"), f.integer("configurations"),
+        "| {} | {} | {} | {} | {} |\n", cell(f.text("held_out")), f.integer("configurations"),
         f.has("parameters") ? fmt::format("{}", f.integer("parameters")) : "–",
         fixed(f.number("before_mm")), usable ? fixed(f.number("after_mm")) : "unusable");
   }

@@ -253,6 +253,12 @@ TEST(ConstraintReport, CollapsesLongListsOnly) {
   EXPECT_TRUE(contains(md, "- `s/hole_0: a.csv:12`\n"));
 }
 
+TEST(ConstraintReport, TextFromTheDocumentCannotBreakATable) {
+  nlohmann::json doc = theRun().doc;
+  doc["cross_validation"]["folds"][0]["held_out"] = "left|right";
+  EXPECT_TRUE(contains(constraintReportMarkdown(doc, {}), "| left\\|right | "));
+}
+
 /// The message of the InputError writeConstraintReport throws, or "" when it does not throw.
 std::string refusal(const nlohmann::json& doc, const std::string& folder) {
   try {
