@@ -222,4 +222,27 @@ void writeJson(const nlohmann::json& document, const std::string& path) {
   writeFileAtomically(path, document.dump(2) + "\n");
 }
 
+namespace {
+std::string& storedCommandLine() {
+  static std::string text;
+  return text;
+}
+}  // namespace
+
+void setCommandLine(int argc, const char* const* argv) {
+  std::string text;
+  for (int i = 0; i < argc; ++i) {
+    std::string arg = i == 0 ? "kincal" : argv[i];
+    if (arg.empty() || arg.find_first_of(" \t'\"") != std::string::npos) {
+      std::string quoted = "'";
+      for (char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      arg = quoted + "'";
+    }
+    text += (text.empty() ? "" : " ") + arg;
+  }
+  storedCommandLine() = text;
+}
+
+const std::string& commandLine() { return storedCommandLine(); }
+
 }  // namespace kincal::cli

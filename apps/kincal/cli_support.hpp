@@ -83,4 +83,11 @@ std::string describeIdentifiability(const IdentifiabilityResult& r, double thres
 /// Prints a warning line to stderr: "kincal: warning: ...".
 void warn(const std::string& message);
 
+/// Keeps the command line as typed (main calls it first), for the reports.
+void setCommandLine(int argc, const char* const* argv);
+
+/// The command line as typed, arguments with spaces or quotes quoted; empty before
+/// setCommandLine.
+const std::string& commandLine();
+
 }  // namespace kincal::cli

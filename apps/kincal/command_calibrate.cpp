@@ -61,7 +61,6 @@ struct CalibrateOptions {
   CsvCliOptions csv;
   std::string export_urdf, export_table;
   UrdfImportOptions urdf;
-  std::string command_line;
   /// Set-up checks: the orientation frame, the weights, the fit quality.
   struct SetUp {
     std::string orientation_frame = "auto";  ///< auto, none or estimate
@@ -567,7 +566,7 @@ struct CalibrateSession {
   /// measurements that look wrong.
   void describeFit() {
     const CalibrationResult& result = run.result;
-    human.command_line = o.command_line;
+    human.command_line = commandLine();
     human.data_file = o.data;
     human.model = model;
     human.data = data;
@@ -820,7 +819,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
     shared.select = o->select;
     shared.report = o->report;
     shared.no_report = o->no_report;
-    shared.command_line = o->command_line;
+    shared.command_line = commandLine();
     return runConstraintCalibration(*constraints, shared);
   };
 }

@@ -17,6 +17,7 @@
 #include "kincal/identify/constraint_validation.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/constraint_files.hpp"
+#include "kincal/io/constraint_report.hpp"
 #include "kincal/io/gnuplot_figure.hpp"
 #include "kincal/io/model_yaml.hpp"
 #include "kincal/io/socket_data.hpp"
@@ -385,7 +386,10 @@ void writeOutputs(const KinematicModel& model, const ConstraintCliOptions& o,
     drawFigure(o.figure, f.train_before, f.train_after, f.test_before, f.test_after);
   }
   const std::string folder = reportFolder(shared);
-  // REPORT-WIRING
+  if (!folder.empty()) {
+    writeConstraintReport(doc, folder, shared.command_line);
+    fmt::print("report: {}/report.md\n", folder);
+  }
 }
 
 }  // namespace
@@ -418,7 +422,7 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
                         {"sockets", o.sockets.empty() ? o.groups : o.sockets},
                         {"train_positions", toolPositions(train)},
                         {"identifiability", toJson(run.analysis)},
-                        {"selection", selectionJson(run, options)},
+                        {"selection", selectionJson(run, options, model)},
                         {"calibration", toJson(result, model)}};
   const ConsistencyFigures figures = consistencyFigures(model, train, test, o, result, &doc);
   crossValidate(model, train, candidates, options, shared.cross_validate, &doc);

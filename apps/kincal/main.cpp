@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
       return kExitUsage;
     }
   }
+  setCommandLine(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -86,7 +86,7 @@ py::object calibrateSockets(const KinematicModel& model, const std::string& sock
                            {"sockets", sockets},
                            {"train_positions", toolPositions(train)},
                            {"identifiability", toJson(run.analysis)},
-                           {"selection", selectionJson(run, options)},
+                           {"selection", selectionJson(run, options, model)},
                            {"calibration", toJson(result, model)}};
   py::dict arrays;
   arrays["usable"] = result.usable();

@@ -4,6 +4,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "kincal/input_error.hpp"
 
@@ -133,7 +134,8 @@ ConstraintRule parseConstraintRule(const std::string& text, const std::string& w
   throw InputError(fmt::format("{} '{}' not understood; expected cv, prior or paper", what, text));
 }
 
-nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOptions& options) {
+nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOptions& options,
+                             const KinematicModel& model) {
   nlohmann::json out;
   if (run.selection) {
     ConstraintSelectionOptions s;
@@ -157,6 +159,18 @@ nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOption
   }
   out["rule"] = ruleName(options.rule);
   out["analysis_threshold"] = run.analysis_threshold;
+  if (!run.solver.prior_sigma.empty()) {
+    nlohmann::json widths = nlohmann::json::object();
+    const std::vector<std::string> names = parameterNames(model);
+    for (int k : run.result.parameters) {
+      const double sigma = run.solver.prior_sigma[static_cast<size_t>(k)];
+      const bool rotation = model.chain[static_cast<size_t>(k)].isRotation();
+      widths[names[static_cast<size_t>(k)]] =
+          std::isfinite(sigma) ? nlohmann::json(rotation ? sigma * 1e3 : sigma) : nlohmann::json();
+    }
+    out["prior_widths"] = widths;
+    out["prior_widths_units"] = "mm for lengths, mrad for angles; null: no prior";
+  }
   return out;
 }
 

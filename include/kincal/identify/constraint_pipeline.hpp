@@ -91,7 +91,9 @@ ConstraintCrossValidation crossValidateRun(const KinematicModel& model, const Co
 /// "cv", "prior" or "paper" as a rule; throws InputError naming `what` otherwise.
 ConstraintRule parseConstraintRule(const std::string& text, const std::string& what);
 
-/// The rule, the prior's scale and widths, and the selection when there was one.
-nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOptions& options);
+/// The rule, the prior's scale, the selection when there was one, and the prior's width of
+/// every identified parameter (`prior_widths`: mm or mrad, null for none).
+nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOptions& options,
+                             const KinematicModel& model);
 
 }  // namespace kincal
