@@ -65,7 +65,9 @@ SocketReadOptions readOptions(const ConstraintCliOptions& o) {
   return r;
 }
 
-/// The cross-validation asked for, or none.
+/// The cross-validation asked for, or none. `auto` holds out whole tool positions when there
+/// are several, else configurations in 5 folds, fewer when the groups are small, none when not
+/// even 2 folds leave 2 configurations per group to fit on (said so).
 std::optional<ConstraintCrossValidationOptions> crossValidation(const std::string& text,
                                                                 const ConstraintSet& train) {
   if (text == "none") return std::nullopt;
@@ -75,7 +77,14 @@ std::optional<ConstraintCrossValidationOptions> crossValidation(const std::strin
     return o;
   }
   o.split = ConstraintSplit::kByConfiguration;
-  if (text == "auto" || text == "kfold") return o;
+  if (text == "auto") {
+    o.folds = constraintConfigurationFolds(train, 5);
+    if (o.folds >= 2) return o;
+    fmt::print("cross-validation: none (--cross-validate auto): the groups are too small to hold "
+               "configurations out\n");
+    return std::nullopt;
+  }
+  if (text == "kfold") return o;
   if (text.rfind("kfold:", 0) == 0) {
     o.folds = static_cast<int>(positiveNumberOption(text.substr(6), "--cross-validate kfold:K"));
     return o;
@@ -271,9 +280,14 @@ void printRun(const ConstraintRun& run, const ConstraintRunOptions& options) {
     }
     fmt::print("  {}\n", run.selection->description);
   } else if (run.prior_scale > 0.0) {
-    fmt::print("parameter choice (--select prior): every parameter above, prior of the "
-               "tolerance ({:g} mm, {:g} mrad)\n",
-               options.tolerance_length_mm, options.tolerance_angle_rad * 1e3);
+    const bool fallback = options.rule == ConstraintRule::kCrossValidatedPrior;
+    fmt::print("parameter choice (--select {}): every parameter above, prior of the tolerance "
+               "({:g} mm, {:g} mrad){}\n",
+               fallback ? "cv" : "prior", options.tolerance_length_mm,
+               options.tolerance_angle_rad * 1e3,
+               fallback ? "; the groups are too small to hold configurations out, so no wider "
+                          "prior is tried"
+                        : "");
   }
   const ConstraintCalibrationResult& result = run.result;
   fmt::print("solver: {} after {} iterations: {}\n", statusName(result.status), result.iterations,

@@ -20,14 +20,15 @@ IdentifiabilityOptions analysisOptions(double threshold) {
 }
 
 /// The cross-validation the choice is scored by: by tool position when the set has two or
-/// more, else by configuration.
+/// more, else by configuration (fewer folds when the groups are small; none possible: 0 folds).
 ConstraintSelectionOptions selectionOptions(const ConstraintSet& set,
                                             const ConstraintRunOptions& o,
                                             const IdentifiabilityOptions& analysis) {
   ConstraintSelectionOptions s;
   s.cv.split = toolPositions(set).size() > 1 ? ConstraintSplit::kByToolPosition
                                               : ConstraintSplit::kByConfiguration;
-  s.cv.folds = o.folds;
+  s.cv.folds = s.cv.split == ConstraintSplit::kByToolPosition ? o.folds
+                                                              : constraintConfigurationFolds(set, o.folds);
   s.cv.analysis = analysis;
   s.cv.solver = o.solver;
   s.cv.solver.max_condition = std::max(o.solver.max_condition, o.prior_max_condition);
@@ -92,11 +93,12 @@ ConstraintRun runConstraintCalibration(const KinematicModel& model, const Constr
   run.start = constraintClosedFormStart(model, set);
   run.analysis = analyzeConstraintIdentifiability(model, set, candidates, analysis, run.start);
   run.solver = options.solver;
-  if (options.rule == ConstraintRule::kCrossValidatedPrior) {
-    run.selection = selectConstraintPrior(model, set, candidates,
-                                          selectionOptions(set, options, analysis));
+  const ConstraintSelectionOptions choice = selectionOptions(set, options, analysis);
+  if (options.rule == ConstraintRule::kCrossValidatedPrior && choice.cv.folds >= 2) {
+    run.selection = selectConstraintPrior(model, set, candidates, choice);
     run.prior_scale = run.selection->prior_scale;
-  } else if (options.rule == ConstraintRule::kTolerancePrior) {
+  } else if (prior) {
+    // kTolerancePrior, or groups too small to hold any configuration out: the tolerance.
     run.prior_scale = 1.0;
   }
   if (prior) {
@@ -144,10 +146,15 @@ nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOption
     s.max_scale = options.max_prior_scale;
     out = toJson(*run.selection, s);
   } else if (run.prior_scale > 0.0) {
+    const bool fallback = options.rule == ConstraintRule::kCrossValidatedPrior;
     out = {{"description", fmt::format("every parameter the analysis keeps, fitted with a "
-                                       "Gaussian prior of the tolerance ({:g} mm, {:g} mrad)",
+                                       "Gaussian prior of the tolerance ({:g} mm, {:g} mrad){}",
                                        options.tolerance_length_mm,
-                                       options.tolerance_angle_rad * 1e3)},
+                                       options.tolerance_angle_rad * 1e3,
+                                       fallback ? ": the groups are too small to hold "
+                                                  "configurations out, so no wider prior is "
+                                                  "tried"
+                                                : "")},
            {"prior_scale", run.prior_scale},
            {"tolerance_length_mm", options.tolerance_length_mm},
            {"tolerance_angle_mrad", options.tolerance_angle_rad * 1e3}};

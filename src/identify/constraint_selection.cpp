@@ -4,6 +4,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "kincal/input_error.hpp"
@@ -67,8 +68,12 @@ std::string describe(const ConstraintSelection& s, const ConstraintSelectionOpti
     if (c.chosen) chosen_mm = c.cv_mm;
   }
   std::string why;
-  if (s.candidates.size() == 1) {
-    why = o.max_scale < 2.0 ? "no wider prior is allowed" : "the folds could not be paired";
+  if (last.unusable_folds > 0) {
+    why = fmt::format("{:g} tolerance{} left {} fold{} unusable", last.prior_scale,
+                      last.prior_scale == 1.0 ? "" : "s", last.unusable_folds,
+                      last.unusable_folds == 1 ? "" : "s");
+  } else if (s.candidates.size() == 1) {
+    why = "no wider prior is allowed";
   } else if (last.chosen) {
     why = fmt::format("the widest tried ({:g} tolerances)", o.max_scale);
   } else {

@@ -2,7 +2,9 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "kincal/identify/constraint_identifiability.hpp"
 #include "kincal/identify/prior_widths.hpp"
@@ -107,6 +109,16 @@ void summarise(ConstraintCrossValidation* cv) {
 }
 
 }  // namespace
+
+int constraintConfigurationFolds(const ConstraintSet& set, int wanted) {
+  size_t smallest = std::numeric_limits<size_t>::max();
+  for (const ConstraintGroup& g : set.groups) smallest = std::min(smallest, g.configurations.size());
+  for (int k = wanted; k >= 2; --k) {
+    const size_t held_out = (smallest + static_cast<size_t>(k) - 1) / static_cast<size_t>(k);
+    if (smallest >= held_out + 2) return k;
+  }
+  return 0;
+}
 
 std::vector<double> constraintPriorSigmas(const KinematicModel& model,
                                           const IdentifiabilityResult& analysis, double scale,

@@ -189,5 +189,30 @@ TEST(ConstraintPipeline, ThePriorRulesKeepEveryParameterButExactRedundancies) {
   EXPECT_THROW(parseConstraintRule("bic", "--select"), InputError);
 }
 
+TEST(ConstraintPipeline, GroupsTooSmallToHoldConfigurationsOutKeepTheTolerance) {
+  // Three configurations per socket leave 2 to fit on in 3 folds; two leave none.
+  const KinematicModel model = builtinModel("panda");
+  Random rng(46);
+  SocketSimulationOptions o;
+  o.positions = 1;
+  o.configurations_per_socket = 3;
+  o.contact_noise_mm = 0.02;
+  const ConstraintSet three =
+      simulateConstraintData(model, drawParameterErrors(model, {1.0, 1e-3}, rng), o, rng);
+  const ConstraintRun folded = runConstraintCalibration(model, three, defaultFreeParameters(model),
+                                                        rule(ConstraintRule::kCrossValidatedPrior));
+  ASSERT_TRUE(folded.selection.has_value());
+  o.configurations_per_socket = 2;
+  const ConstraintSet two =
+      simulateConstraintData(model, drawParameterErrors(model, {1.0, 1e-3}, rng), o, rng);
+  const ConstraintRun run = runConstraintCalibration(model, two, defaultFreeParameters(model),
+                                                     rule(ConstraintRule::kCrossValidatedPrior));
+  EXPECT_FALSE(run.selection.has_value());
+  EXPECT_EQ(run.prior_scale, 1.0);
+  const nlohmann::json j = selectionJson(run, rule(ConstraintRule::kCrossValidatedPrior), model);
+  EXPECT_NE(j["description"].get<std::string>().find("too small to hold configurations out"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace kincal

@@ -68,6 +68,11 @@ struct ConstraintCrossValidation {
   int unusable_folds = 0;
 };
 
+/// The most folds by configuration, up to `wanted`, that leave every group of `set` at least 2
+/// training configurations in every fold (configuration i goes to fold i mod K); 0 when not
+/// even 2 folds do.
+int constraintConfigurationFolds(const ConstraintSet& set, int wanted);
+
 /// The prior's widths of a fit after `analysis` (mm, rad, chain order): priorSigmas at `scale`
 /// times the tolerances, widened for the exact redundancies the analysis removed.
 std::vector<double> constraintPriorSigmas(const KinematicModel& model,
