@@ -277,6 +277,259 @@ void addAliases(EliminationStep& step, const Eigen::VectorXd& fit, const std::ve
             [](const Alias& a, const Alias& b) { return a.weight > b.weight; });
 }
 
+/// The elimination loop's state: the scaled candidate Jacobian reduced to `work` (R of A = Q R,
+/// or A itself when it has no more rows than columns), the set still kept and its condition.
+struct Elimination {
+  const KinematicModel& model;
+  const IdentifiabilityOptions& options;
+  IdentifiabilityResult& result;
+  Eigen::VectorXd column_norms;  ///< of J, by parameter
+  Eigen::VectorXd scales;        ///< column scale factors, by parameter
+  double negligible = 0.0;       ///< a column norm below this has no effect at all
+  double zero = 0.0;             ///< a singular value at most this is an exact zero
+  Eigen::MatrixXd work;
+  std::vector<int> current;      ///< positions in the candidate list (columns of work), chain order
+  double condition = 0.0;        ///< k(J) of the current set
+  double smallest = 0.0;         ///< its smallest singular value
+};
+
+/// Throws on a Jacobian that does not fit the model or a candidate out of range; fills names,
+/// candidates (sorted) and equations. False when there is nothing to analyse.
+bool startResult(const KinematicModel& model, const Eigen::MatrixXd& J,
+                 const std::vector<int>& candidates, IdentifiabilityResult& result) {
+  if (J.cols() != parameterCount(model)) {
+    throw InputError("identifiability: the Jacobian has " + std::to_string(J.cols()) +
+                     " columns, the model " + std::to_string(parameterCount(model)) +
+                     " parameters");
+  }
+  result.names = parameterNames(model);
+  result.candidates = candidates;
+  std::sort(result.candidates.begin(), result.candidates.end());
+  result.equations = static_cast<int>(J.rows());
+  for (int c : result.candidates) {
+    if (c < 0 || c >= J.cols()) throw InputError("identifiability: parameter index out of range");
+  }
+  if (result.candidates.empty()) {
+    result.message = "no parameters to analyse";
+    return false;
+  }
+  return true;
+}
+
+/// The scaled candidate columns reduced by QR, the condition numbers and singular values of
+/// the whole candidate set, and the loop's start.
+void reduceCandidates(const Eigen::MatrixXd& J, int rows_per_pose, Elimination& e) {
+  IdentifiabilityResult& result = e.result;
+  // Scale factors depend on each column alone, so they are computed once for all steps.
+  const int poses = rows_per_pose > 0 ? static_cast<int>(J.rows()) / rows_per_pose : 1;
+  e.column_norms = J.colwise().norm().transpose();
+  e.scales = columnScalesFromNorms(e.column_norms, e.options.scaling, poses);
+  e.negligible = negligibleColumnNorm(e.column_norms);
+  const Eigen::Index k0 = static_cast<Eigen::Index>(result.candidates.size());
+  Eigen::MatrixXd A(J.rows(), k0);
+  for (Eigen::Index c = 0; c < k0; ++c) {
+    const int parameter = result.candidates[static_cast<size_t>(c)];
+    A.col(c) = J.col(parameter) * e.scales[parameter];
+  }
+  if (A.rows() > k0) {
+    Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(A);
+    e.work = A.topRows(k0).triangularView<Eigen::Upper>();
+  } else {
+    e.work = A;
+  }
+  {
+    // The unscaled Jacobian is A S^-1, whose singular values are those of R S^-1.
+    Eigen::MatrixXd raw = e.work;
+    for (Eigen::Index c = 0; c < k0; ++c) {
+      raw.col(c) /= e.scales[result.candidates[static_cast<size_t>(c)]];
+    }
+    result.condition_unscaled = J.rows() < k0 ? kInfinity : conditionNumber(raw);
+  }
+  result.singular_values = paddedSingularValues(e.work);
+  const double largest = result.singular_values[0];
+  e.zero = e.options.rank_tolerance * largest;
+  for (Eigen::Index i = 0; i < k0; ++i) {
+    if (result.singular_values[i] > e.zero) ++result.numerical_rank;
+  }
+  result.condition_initial = conditionOf(largest, result.singular_values[k0 - 1], k0);
+  e.current.resize(static_cast<size_t>(k0));
+  for (Eigen::Index c = 0; c < k0; ++c) e.current[static_cast<size_t>(c)] = static_cast<int>(c);
+  e.condition = result.condition_initial;
+  e.smallest = result.singular_values[k0 - 1];
+}
+
+/// A removal step as it starts: which parameter, and the set's figures before it.
+EliminationStep startStep(const Elimination& e, int removed, double condition_before,
+                          double smallest) {
+  EliminationStep step;
+  step.parameter = e.result.candidates[static_cast<size_t>(removed)];
+  step.name = e.result.names[static_cast<size_t>(step.parameter)];
+  step.parameters_before = static_cast<int>(e.current.size());
+  step.condition_before = condition_before;
+  step.smallest_singular_value = smallest;
+  step.exactly_redundant = smallest <= e.zero;
+  return step;
+}
+
+/// Records a finished step.
+void finishStep(Elimination& e, EliminationStep step, double condition_after) {
+  step.condition_after = condition_after;
+  step.explanation = explain(step, e.model);
+  e.result.removed.push_back(step.parameter);
+  e.result.steps.push_back(std::move(step));
+}
+
+/// The null space of the others once row `worst` of the basis N (k x nullity) is removed:
+/// N turned by a reflector so that row `worst` is (|N_worst|, 0, ...), then that row and the
+/// first column dropped.
+Eigen::MatrixXd nullSpaceWithout(Eigen::MatrixXd& N, Eigen::Index worst) {
+  const Eigen::Index k = N.rows();
+  const Eigen::Index nullity = N.cols();
+  Eigen::MatrixXd reduced(k - 1, nullity - 1);
+  if (nullity > 1) {
+    Eigen::VectorXd h = N.row(worst).transpose();
+    double beta = 0.0;
+    double tau = 0.0;
+    h.makeHouseholderInPlace(tau, beta);
+    Eigen::VectorXd essential = h.tail(nullity - 1);
+    Eigen::VectorXd workspace(k);
+    N.applyHouseholderOnTheRight(essential, tau, workspace.data());
+    reduced.topRows(worst) = N.block(0, 1, worst, nullity - 1);
+    reduced.bottomRows(k - 1 - worst) = N.block(worst + 1, 1, k - 1 - worst, nullity - 1);
+  }
+  return reduced;
+}
+
+/// What the removed parameter (position `worst`, null vector v) acts like: v says
+/// J_removed = -sum_i (v_i / v_removed) J_i; the least-squares fit of minimum norm is that minus
+/// its part in the others' null space (`reduced`, columns: nullity - 1).
+void aliasesFromNullVector(const Elimination& e, const Eigen::VectorXd& v, Eigen::Index worst,
+                           const std::vector<int>& kept, const Eigen::MatrixXd& reduced,
+                           EliminationStep& step) {
+  if (!(e.column_norms[step.parameter] > e.negligible)) return;
+  const Eigen::Index k = v.size();
+  const int removed = e.current[static_cast<size_t>(worst)];
+  Eigen::VectorXd fit(k - 1);
+  fit.head(worst) = -v.head(worst) / v[worst];
+  fit.tail(k - 1 - worst) = -v.tail(k - 1 - worst) / v[worst];
+  if (reduced.cols() > 0) fit -= reduced * (reduced.transpose() * fit);
+  const Eigen::VectorXd target = e.work.col(removed);
+  const double target_norm = target.norm();
+  Eigen::VectorXd residual = target;
+  for (Eigen::Index j = 0; j < k - 1; ++j) {
+    residual -= fit[j] * e.work.col(kept[static_cast<size_t>(j)]);
+  }
+  step.alias_fit_residual = target_norm > 0.0 ? residual.norm() / target_norm : 0.0;
+  if (target_norm > 0.0) {
+    addAliases(step, fit, kept, e.result.candidates, e.result.names, e.scales, e.options);
+  }
+}
+
+/// The condition number of the current set after an exact removal at position `worst`, with
+/// the null-space basis N of the set (nullity columns): the smallest singular value is that of
+/// A N, the largest by Lanczos on the Gram matrix G from the previous top eigenvector `top`.
+void conditionAfterExactRemoval(Elimination& e, const Eigen::MatrixXd& N, const Eigen::MatrixXd& G,
+                                Eigen::Index worst, Eigen::VectorXd& top) {
+  const Eigen::Index k = static_cast<Eigen::Index>(e.current.size()) + 1;  // before the removal
+  const Eigen::MatrixXd A_current = columnsOf(e.work, e.current);
+  if (N.cols() > 0) {
+    const Eigen::VectorXd null_values = detail::lapackSingularValues(A_current * N);
+    e.smallest = null_values.size() > 0 ? null_values[null_values.size() - 1] : 0.0;
+    if (top.size() == k) {
+      Eigen::VectorXd start(k - 1);
+      start.head(worst) = top.head(worst);
+      start.tail(k - 1 - worst) = top.tail(k - 1 - worst);
+      top = start;
+    }
+    const double top_value = largestEigenvalue(gramOf(G, e.current), top);
+    e.condition = conditionOf(std::sqrt(std::max(top_value, 0.0)), e.smallest, k - 1);
+  } else {
+    const Eigen::VectorXd values = paddedSingularValues(A_current);
+    e.smallest = values[values.size() - 1];
+    e.condition = conditionOf(values[0], e.smallest, values.size());
+  }
+}
+
+/// Phase 1: the exact redundancies, from a basis N of the null space (rows follow `current`).
+void eliminateExactRedundancies(Elimination& e) {
+  Eigen::Index nullity = static_cast<Eigen::Index>(e.current.size()) - e.result.numerical_rank;
+  if (!(nullity > 0 && e.condition > e.options.condition_threshold && e.current.size() > 1)) return;
+  Eigen::MatrixXd N =
+      nullSpace(e.work, nullity, std::sqrt(static_cast<double>(nullity)) * e.zero);
+  const Eigen::MatrixXd G = e.work.transpose() * e.work;
+  // Top eigenvector of the current set's Gram matrix, the start of the next Lanczos run; empty
+  // until the first run (S_1 of the full set is known from its SVD).
+  Eigen::VectorXd top;
+  while (nullity > 0 && e.condition > e.options.condition_threshold && e.current.size() > 1) {
+    const Eigen::VectorXd row_norms = N.rowwise().norm();
+    const double best = row_norms.maxCoeff();
+    Eigen::Index worst = 0;
+    while (row_norms[worst] < best * (1.0 - 1e-9)) ++worst;  // ties: earliest in the chain
+    const Eigen::VectorXd v = N * N.row(worst).transpose() / row_norms[worst];
+    EliminationStep step =
+        startStep(e, e.current[static_cast<size_t>(worst)], e.condition, e.smallest);
+    Eigen::MatrixXd reduced = nullSpaceWithout(N, worst);
+    std::vector<int> kept = e.current;
+    kept.erase(kept.begin() + worst);
+    aliasesFromNullVector(e, v, worst, kept, reduced, step);
+    e.current = std::move(kept);
+    N = std::move(reduced);
+    --nullity;
+    conditionAfterExactRemoval(e, N, G, worst, top);
+    finishStep(e, std::move(step), e.condition);
+  }
+}
+
+/// What the parameter removed at position `removed` acts like: its scaled column fitted by the
+/// columns kept. A column that is rounding noise (no effect at all) acts like nothing.
+void aliasesByFit(const Elimination& e, int removed, EliminationStep& step) {
+  if (!(e.column_norms[step.parameter] > e.negligible)) return;
+  const Eigen::MatrixXd kept = columnsOf(e.work, e.current);
+  const Eigen::VectorXd target = e.work.col(removed);
+  const Eigen::VectorXd fit = kept.completeOrthogonalDecomposition().solve(target);
+  const double target_norm = target.norm();
+  step.alias_fit_residual = target_norm > 0.0 ? (target - kept * fit).norm() / target_norm : 0.0;
+  if (target_norm > 0.0) {
+    addAliases(step, fit, e.current, e.result.candidates, e.result.names, e.scales, e.options);
+  }
+}
+
+/// Phase 2: the paper's rule, one full SVD per removal.
+void eliminateByConditionNumber(Elimination& e) {
+  if (!(e.condition > e.options.condition_threshold && e.current.size() > 1)) return;
+  Decomposition d = decompose(columnsOf(e.work, e.current));
+  while (d.condition > e.options.condition_threshold && e.current.size() > 1) {
+    Eigen::Index worst = 0;
+    d.weakest_direction.cwiseAbs().maxCoeff(&worst);
+    const int removed = e.current[static_cast<size_t>(worst)];
+    EliminationStep step = startStep(e, removed, d.condition,
+                                     d.singular_values[d.singular_values.size() - 1]);
+    e.current.erase(e.current.begin() + worst);
+    aliasesByFit(e, removed, step);
+    d = decompose(columnsOf(e.work, e.current));
+    finishStep(e, std::move(step), d.condition);
+  }
+  e.condition = d.condition;
+}
+
+/// The identifiable set, the final condition number and the one-line message.
+void summarise(const Elimination& e) {
+  IdentifiabilityResult& result = e.result;
+  for (int position : e.current) {
+    result.identifiable.push_back(result.candidates[static_cast<size_t>(position)]);
+  }
+  result.condition_final = e.condition;
+  result.reached_threshold = e.condition <= e.options.condition_threshold;
+  result.message = std::to_string(result.identifiable.size()) + " of " +
+                   std::to_string(result.candidates.size()) + " parameters identifiable from " +
+                   std::to_string(result.equations) + " equations; k(J) " +
+                   number(result.condition_initial, 3) + " -> " + number(result.condition_final, 3);
+  if (!result.reached_threshold) {
+    result.message +=
+        " (still above the threshold " + number(e.options.condition_threshold, 3) + ")";
+  }
+}
+
 }  // namespace
 
 void IdentifiabilityOptions::validate() const {
@@ -304,205 +557,13 @@ IdentifiabilityResult analyzeIdentifiability(const KinematicModel& model, const 
                                              const IdentifiabilityOptions& options,
                                              int rows_per_pose) {
   options.validate();
-  if (J.cols() != parameterCount(model)) {
-    throw InputError("identifiability: the Jacobian has " + std::to_string(J.cols()) +
-                     " columns, the model " + std::to_string(parameterCount(model)) +
-                     " parameters");
-  }
   IdentifiabilityResult result;
-  result.names = parameterNames(model);
-  result.candidates = candidates;
-  std::sort(result.candidates.begin(), result.candidates.end());
-  result.equations = static_cast<int>(J.rows());
-  for (int c : result.candidates) {
-    if (c < 0 || c >= J.cols()) throw InputError("identifiability: parameter index out of range");
-  }
-  if (result.candidates.empty()) {
-    result.message = "no parameters to analyse";
-    return result;
-  }
-
-  // Scale factors depend on each column alone, so they are computed once for all steps.
-  const int poses = rows_per_pose > 0 ? static_cast<int>(J.rows()) / rows_per_pose : 1;
-  const Eigen::VectorXd column_norms = J.colwise().norm().transpose();
-  const Eigen::VectorXd scales = columnScalesFromNorms(column_norms, options.scaling, poses);
-  const double negligible = negligibleColumnNorm(column_norms);
-
-  // `work`: R of A = Q R, or A itself when it has no more rows than columns.
-  const Eigen::Index k0 = static_cast<Eigen::Index>(result.candidates.size());
-  Eigen::MatrixXd A(J.rows(), k0);
-  for (Eigen::Index c = 0; c < k0; ++c) {
-    const int parameter = result.candidates[static_cast<size_t>(c)];
-    A.col(c) = J.col(parameter) * scales[parameter];
-  }
-  Eigen::MatrixXd work;
-  if (A.rows() > k0) {
-    Eigen::HouseholderQR<Eigen::Ref<Eigen::MatrixXd>> qr(A);
-    work = A.topRows(k0).triangularView<Eigen::Upper>();
-  } else {
-    work = A;
-  }
-  {
-    // The unscaled Jacobian is A S^-1, whose singular values are those of R S^-1.
-    Eigen::MatrixXd raw = work;
-    for (Eigen::Index c = 0; c < k0; ++c) {
-      raw.col(c) /= scales[result.candidates[static_cast<size_t>(c)]];
-    }
-    result.condition_unscaled = J.rows() < k0 ? kInfinity : conditionNumber(raw);
-  }
-
-  result.singular_values = paddedSingularValues(work);
-  const double largest = result.singular_values[0];
-  const double zero = options.rank_tolerance * largest;
-  for (Eigen::Index i = 0; i < k0; ++i) {
-    if (result.singular_values[i] > zero) ++result.numerical_rank;
-  }
-  result.condition_initial = conditionOf(largest, result.singular_values[k0 - 1], k0);
-
-  // `current`: positions in the candidate list (columns of `work`), in chain order.
-  std::vector<int> current(static_cast<size_t>(k0));
-  for (Eigen::Index c = 0; c < k0; ++c) current[static_cast<size_t>(c)] = static_cast<int>(c);
-  double condition = result.condition_initial;
-  double smallest = result.singular_values[k0 - 1];
-
-  // Phase 1: exact redundancies, from a basis N of the null space (rows follow `current`).
-  Eigen::Index nullity = k0 - result.numerical_rank;
-  if (nullity > 0 && condition > options.condition_threshold && k0 > 1) {
-    Eigen::MatrixXd N = nullSpace(work, nullity, std::sqrt(static_cast<double>(nullity)) * zero);
-    const Eigen::MatrixXd G = work.transpose() * work;
-    // Top eigenvector of the current set's Gram matrix, the start of the next Lanczos run; empty
-    // until the first run (S_1 of the full set is known from its SVD).
-    Eigen::VectorXd top;
-    while (nullity > 0 && condition > options.condition_threshold && current.size() > 1) {
-      const Eigen::Index k = static_cast<Eigen::Index>(current.size());
-      const Eigen::VectorXd row_norms = N.rowwise().norm();
-      const double best = row_norms.maxCoeff();
-      Eigen::Index worst = 0;
-      while (row_norms[worst] < best * (1.0 - 1e-9)) ++worst;  // ties: earliest in the chain
-      const Eigen::VectorXd v = N * N.row(worst).transpose() / row_norms[worst];
-      const int removed = current[static_cast<size_t>(worst)];
-
-      EliminationStep step;
-      step.parameter = result.candidates[static_cast<size_t>(removed)];
-      step.name = result.names[static_cast<size_t>(step.parameter)];
-      step.parameters_before = static_cast<int>(k);
-      step.condition_before = condition;
-      step.smallest_singular_value = smallest;
-      step.exactly_redundant = smallest <= zero;
-
-      // The null space of the others: turn N by a reflector so that row `worst` is
-      // (|N_worst|, 0, ...), then drop that row and the first column.
-      Eigen::MatrixXd reduced(k - 1, nullity - 1);
-      if (nullity > 1) {
-        Eigen::VectorXd h = N.row(worst).transpose();
-        double beta = 0.0;
-        double tau = 0.0;
-        h.makeHouseholderInPlace(tau, beta);
-        Eigen::VectorXd essential = h.tail(nullity - 1);
-        Eigen::VectorXd workspace(k);
-        N.applyHouseholderOnTheRight(essential, tau, workspace.data());
-        reduced.topRows(worst) = N.block(0, 1, worst, nullity - 1);
-        reduced.bottomRows(k - 1 - worst) = N.block(worst + 1, 1, k - 1 - worst, nullity - 1);
-      }
-      std::vector<int> kept = current;
-      kept.erase(kept.begin() + worst);
-
-      // What the removed parameter acts like: v says J_removed = -sum_i (v_i / v_removed) J_i;
-      // the least-squares fit of minimum norm is that minus its part in the others' null space.
-      if (column_norms[step.parameter] > negligible) {
-        Eigen::VectorXd fit(k - 1);
-        fit.head(worst) = -v.head(worst) / v[worst];
-        fit.tail(k - 1 - worst) = -v.tail(k - 1 - worst) / v[worst];
-        if (nullity > 1) fit -= reduced * (reduced.transpose() * fit);
-        const Eigen::VectorXd target = work.col(removed);
-        const double target_norm = target.norm();
-        Eigen::VectorXd residual = target;
-        for (Eigen::Index j = 0; j < k - 1; ++j) {
-          residual -= fit[j] * work.col(kept[static_cast<size_t>(j)]);
-        }
-        step.alias_fit_residual = target_norm > 0.0 ? residual.norm() / target_norm : 0.0;
-        if (target_norm > 0.0) {
-          addAliases(step, fit, kept, result.candidates, result.names, scales, options);
-        }
-      }
-
-      current = std::move(kept);
-      N = std::move(reduced);
-      --nullity;
-      const Eigen::MatrixXd A_current = columnsOf(work, current);
-      if (nullity > 0) {
-        // The smallest singular values are those of the null space: A N.
-        const Eigen::VectorXd null_values = detail::lapackSingularValues(A_current * N);
-        smallest = null_values.size() > 0 ? null_values[null_values.size() - 1] : 0.0;
-        if (top.size() == k) {
-          Eigen::VectorXd start(k - 1);
-          start.head(worst) = top.head(worst);
-          start.tail(k - 1 - worst) = top.tail(k - 1 - worst);
-          top = start;
-        }
-        const double top_value = largestEigenvalue(gramOf(G, current), top);
-        condition = conditionOf(std::sqrt(std::max(top_value, 0.0)), smallest, k - 1);
-      } else {
-        const Eigen::VectorXd values = paddedSingularValues(A_current);
-        smallest = values[values.size() - 1];
-        condition = conditionOf(values[0], smallest, values.size());
-      }
-      step.condition_after = condition;
-      step.explanation = explain(step, model);
-      result.removed.push_back(step.parameter);
-      result.steps.push_back(std::move(step));
-    }
-  }
-
-  // Phase 2: the paper's rule, one full SVD per removal.
-  if (condition > options.condition_threshold && current.size() > 1) {
-    Decomposition d = decompose(columnsOf(work, current));
-    while (d.condition > options.condition_threshold && current.size() > 1) {
-      Eigen::Index worst = 0;
-      d.weakest_direction.cwiseAbs().maxCoeff(&worst);
-      const int removed = current[static_cast<size_t>(worst)];
-      EliminationStep step;
-      step.parameter = result.candidates[static_cast<size_t>(removed)];
-      step.name = result.names[static_cast<size_t>(step.parameter)];
-      step.parameters_before = static_cast<int>(current.size());
-      step.condition_before = d.condition;
-      step.smallest_singular_value = d.singular_values[d.singular_values.size() - 1];
-      step.exactly_redundant = step.smallest_singular_value <= zero;
-      current.erase(current.begin() + worst);
-      // What the removed parameter acts like: its scaled column fitted by the columns kept. A
-      // column that is rounding noise (no effect at all) acts like nothing.
-      if (column_norms[step.parameter] > negligible) {
-        const Eigen::MatrixXd kept = columnsOf(work, current);
-        const Eigen::VectorXd target = work.col(removed);
-        const Eigen::VectorXd fit = kept.completeOrthogonalDecomposition().solve(target);
-        const double target_norm = target.norm();
-        step.alias_fit_residual =
-            target_norm > 0.0 ? (target - kept * fit).norm() / target_norm : 0.0;
-        if (target_norm > 0.0) {
-          addAliases(step, fit, current, result.candidates, result.names, scales, options);
-        }
-      }
-      d = decompose(columnsOf(work, current));
-      step.condition_after = d.condition;
-      step.explanation = explain(step, model);
-      result.removed.push_back(step.parameter);
-      result.steps.push_back(std::move(step));
-    }
-    condition = d.condition;
-  }
-
-  for (int position : current) {
-    result.identifiable.push_back(result.candidates[static_cast<size_t>(position)]);
-  }
-  result.condition_final = condition;
-  result.reached_threshold = condition <= options.condition_threshold;
-  result.message = std::to_string(result.identifiable.size()) + " of " +
-                   std::to_string(result.candidates.size()) + " parameters identifiable from " +
-                   std::to_string(result.equations) + " equations; k(J) " +
-                   number(result.condition_initial, 3) + " -> " + number(result.condition_final, 3);
-  if (!result.reached_threshold) {
-    result.message += " (still above the threshold " + number(options.condition_threshold, 3) + ")";
-  }
+  if (!startResult(model, J, candidates, result)) return result;
+  Elimination e{model, options, result, {}, {}, 0.0, 0.0, {}, {}, 0.0, 0.0};
+  reduceCandidates(J, rows_per_pose, e);
+  eliminateExactRedundancies(e);
+  eliminateByConditionNumber(e);
+  summarise(e);
   return result;
 }
 
