@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -221,6 +222,212 @@ enum class Stop {
   kRounding
 };
 
+/// One Levenberg-Marquardt solve (Eq. 15, 16): every buffer of the iterations is allocated by
+/// the constructor, so that the loop allocates nothing.
+class LevenbergMarquardtRun {
+ public:
+  LevenbergMarquardtRun(const KinematicModel& model, const MeasurementSet& data,
+                        const std::vector<int>& parameters, const SolverOptions& options,
+                        CalibrationResult& result)
+      : data_(data), parameters_(parameters), options_(options), result_(result),
+        n_(parameterCount(model)), poses_(data.size()),
+        p_(static_cast<Eigen::Index>(parameters.size())), prior_(!options.prior_sigma.empty()),
+        equations_(model, data, parameters, options.loss), JtJ_(p_, p_), trial_JtJ_(p_, p_),
+        normal_(Eigen::MatrixXd::Zero(p_, p_)), Jtb_(p_), trial_Jtb_(p_), gradient_(p_), dx_(p_),
+        normal_dx_(p_), x_scaled_(p_), trial_error_(n_), solver_(p_),
+        norms_(static_cast<size_t>(poses_)), trial_norms_(norms_.size()), scratch_(norms_.size()),
+        weighted_(norms_.size()), trial_weighted_(norms_.size()) {
+    result_.history.reserve(static_cast<size_t>(std::min(options.max_iterations, 4096)) + 1);
+  }
+
+  /// The normal equations at the start, checked: false (and the result says why) when they are
+  /// not finite or the problem is rank deficient.
+  bool start(const std::vector<std::string>& names) {
+    equations_.setError(result_.error);
+    cost_ = equations_.normalEquations(JtJ_, Jtb_, norms_.data(), weighted_.data());
+    if (prior_) cost_ += addPrior(options_.prior_sigma, parameters_, result_.error, JtJ_, Jtb_);
+    if (!std::isfinite(cost_) || !JtJ_.allFinite() || !Jtb_.allFinite()) {
+      detail::refuseProblem(detail::kNonFiniteStart, &result_);
+      return false;
+    }
+    const std::string deficiency = describeRankDeficiency(JtJ_, parameters_, names,
+                                                          options_.max_condition, &result_.condition);
+    if (!deficiency.empty()) {
+      result_.status = SolverStatus::kIllConditioned;
+      result_.message = deficiency;
+      result_.initial = detail::statisticsOfNorms(norms_.data(), poses_, scratch_.data());
+      result_.final = result_.initial;
+      return false;
+    }
+    initial_cost_ = cost_;
+    // Column scales are fixed at the start so that every iteration solves the same problem.
+    // The column norms are the square roots of the diagonal of J^T J.
+    scales_ = columnScalesFromNorms(JtJ_.diagonal().cwiseSqrt(), options_.scaling, poses_);
+    result_.initial = detail::statisticsOfNorms(norms_.data(), poses_, scratch_.data());
+    result_.history.push_back({0, result_.initial, cost_, 0.0, true});
+    return true;
+  }
+
+  /// The iterations, until a stopping rule holds.
+  Stop iterate() {
+    mu_ = options_.mu0;
+    // Data the starting point fits to rounding level leave nothing to do.
+    if (cost_ <= kRoundingCostPerRow * std::max(1, residualRows(data_))) return Stop::kRounding;
+    for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
+      if (refresh_) refreshScaledNormalEquations();
+      if (cost_ == 0.0 || gradient_.lpNorm<Eigen::Infinity>() <= options_.gradient_tolerance) {
+        return Stop::kGradient;
+      }
+      solver_.compute(normal_ + mu_ * Eigen::MatrixXd::Identity(p_, p_));
+      dx_ = solver_.solve(gradient_);
+      const bool step_finite = solver_.info() == Eigen::Success && dx_.allFinite();
+      // Decrease of |b|^2 the linearised model predicts for this step. When even that is below
+      // the tolerance, the remaining changes are rounding: the fit is at its minimum.
+      normal_dx_.noalias() = normal_.selfadjointView<Eigen::Lower>() * dx_;
+      const double predicted = 2.0 * dx_.dot(gradient_) - dx_.dot(normal_dx_);
+      if (step_finite && predicted <= options_.cost_tolerance * cost_) return Stop::kPredicted;
+      const double trial_cost = trialCost(step_finite);
+      result_.iterations = iteration;
+      if (!std::isfinite(trial_cost) || !step_finite) {
+        mu_ *= options_.lambda;
+        result_.history.push_back({iteration, result_.history.back().errors, cost_, mu_, false});
+      } else if (trial_cost < cost_) {
+        if (const std::optional<Stop> stop = accept(iteration, trial_cost)) return *stop;
+      } else {
+        result_.history.push_back({iteration, result_.history.back().errors, cost_, mu_, false});
+        mu_ *= options_.lambda;
+        if (mu_ > options_.max_mu) return Stop::kNoProgress;
+      }
+    }
+    return Stop::kIterationLimit;
+  }
+
+  /// The final figures, and on data the model fits exactly a "no progress" read as convergence:
+  /// the residual can reach rounding level, where no step lowers it further.
+  Stop finish(Stop stop) {
+    result_.final = result_.history.back().errors;
+    result_.final_cost = cost_;
+    result_.weighted_squared_residuals = weighted_;
+    if (stop == Stop::kNoProgress &&
+        (cost_ <= 1e-24 * initial_cost_ ||
+         cost_ <= kRoundingCostPerRow * std::max(1, residualRows(data_)))) {
+      return Stop::kRounding;
+    }
+    return stop;
+  }
+
+ private:
+  /// J_s = J S: J_s^T J_s = S J^T J S and J_s^T b = S J^T b.
+  void refreshScaledNormalEquations() {
+    for (Eigen::Index j = 0; j < p_; ++j) {
+      for (Eigen::Index i = j; i < p_; ++i) normal_(i, j) = scales_[i] * JtJ_(i, j) * scales_[j];
+    }
+    gradient_ = scales_.cwiseProduct(Jtb_);
+    refresh_ = false;
+  }
+
+  /// The cost at the trial point error + S dx (infinite for a step that is not finite). The
+  /// trial point's residuals come with its normal equations, in one pass over the poses: steps
+  /// are mostly accepted, and an accepted step then needs no second pass.
+  double trialCost(bool step_finite) {
+    trial_error_ = result_.error;
+    for (Eigen::Index c = 0; c < p_; ++c) trial_error_[parameters_[c]] += scales_[c] * dx_[c];
+    if (!step_finite) return std::numeric_limits<double>::infinity();
+    equations_.setError(trial_error_);
+    double cost = equations_.normalEquations(trial_JtJ_, trial_Jtb_, trial_norms_.data(),
+                                             trial_weighted_.data());
+    if (prior_) {
+      cost += addPrior(options_.prior_sigma, parameters_, trial_error_, trial_JtJ_, trial_Jtb_);
+    }
+    return cost;
+  }
+
+  /// Moves to the trial point; a stopping rule when the decrease or the step is below its
+  /// tolerance.
+  std::optional<Stop> accept(int iteration, double trial_cost) {
+    const double decrease = (cost_ - trial_cost) / cost_;
+    for (Eigen::Index c = 0; c < p_; ++c) x_scaled_[c] = result_.error[parameters_[c]] / scales_[c];
+    std::swap(result_.error, trial_error_);
+    std::swap(JtJ_, trial_JtJ_);
+    std::swap(Jtb_, trial_Jtb_);
+    std::swap(norms_, trial_norms_);
+    std::swap(weighted_, trial_weighted_);
+    cost_ = trial_cost;
+    const double used_mu = mu_;
+    mu_ /= options_.lambda;
+    refresh_ = true;
+    result_.history.push_back({iteration,
+                               detail::statisticsOfNorms(norms_.data(), poses_, scratch_.data()),
+                               cost_, used_mu, true});
+    if (decrease <= options_.cost_tolerance) return Stop::kDecrease;
+    if (dx_.norm() <= options_.step_tolerance * (x_scaled_.norm() + options_.step_tolerance)) {
+      return Stop::kStep;
+    }
+    return std::nullopt;
+  }
+
+  const MeasurementSet& data_;
+  const std::vector<int>& parameters_;
+  const SolverOptions& options_;
+  CalibrationResult& result_;
+  const int n_;
+  const int poses_;
+  const Eigen::Index p_;
+  const bool prior_;
+  NormalEquations equations_;
+  Eigen::MatrixXd JtJ_, trial_JtJ_, normal_;
+  Eigen::VectorXd Jtb_, trial_Jtb_, gradient_, dx_, normal_dx_, x_scaled_, trial_error_;
+  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> solver_;
+  std::vector<double> norms_, trial_norms_, scratch_, weighted_, trial_weighted_;
+  Eigen::VectorXd scales_;
+  double cost_ = 0.0;
+  double initial_cost_ = 0.0;
+  double mu_ = 0.0;
+  bool refresh_ = true;
+};
+
+/// The result's status and message for the rule that stopped the iterations.
+void describeStop(Stop stop, const SolverOptions& options, CalibrationResult& result) {
+  switch (stop) {
+    case Stop::kIterationLimit:
+      result.status = SolverStatus::kIterationLimit;
+      result.message = "reached the iteration limit of " + std::to_string(options.max_iterations);
+      break;
+    case Stop::kGradient:
+      result.status = SolverStatus::kConverged;
+      result.message = "gradient below tolerance: the fit is at a minimum";
+      break;
+    case Stop::kPredicted:
+      result.status = SolverStatus::kConverged;
+      result.message = "predicted decrease of the squared residual below tolerance";
+      break;
+    case Stop::kDecrease:
+      result.status = SolverStatus::kConverged;
+      result.message = "relative decrease of the squared residual below tolerance";
+      break;
+    case Stop::kStep:
+      result.status = SolverStatus::kConverged;
+      result.message = "step below tolerance";
+      break;
+    case Stop::kRounding:
+      result.status = SolverStatus::kConverged;
+      result.message = result.iterations == 0
+                           ? "the starting point fits the data to rounding level"
+                           : "the residual is at rounding level; no step lowers it further";
+      break;
+    case Stop::kNoProgress:
+      result.status = SolverStatus::kNoProgress;
+      result.message =
+          "no step lowers the residual (damping above " + std::to_string(options.max_mu) + ")";
+      break;
+  }
+  if (result.status == SolverStatus::kConverged && result.iterations <= 1) {
+    result.message += " (stopped after " + std::to_string(result.iterations) +
+                      (result.iterations == 1 ? " iteration" : " iterations") +
+                      ": the starting point already fits)";
+  }
+}
+
 }  // namespace
 
 void SolverOptions::validate() const {
@@ -283,179 +490,16 @@ CalibrationResult calibrate(const KinematicModel& model, const MeasurementSet& d
     return result;
   }
   const int n = parameterCount(model);
-  const bool prior = !options.prior_sigma.empty();
-  if (prior && options.prior_sigma.size() != static_cast<size_t>(n)) {
-    throw InputError("calibrate: the prior has " + std::to_string(options.prior_sigma.size()) +
-                     " standard deviations, the model " + std::to_string(n) + " parameters");
-  }
-  if (prior) {
+  if (!options.prior_sigma.empty()) {
+    if (options.prior_sigma.size() != static_cast<size_t>(n)) {
+      throw InputError("calibrate: the prior has " + std::to_string(options.prior_sigma.size()) +
+                       " standard deviations, the model " + std::to_string(n) + " parameters");
+    }
     result.prior_sigma = Eigen::Map<const Eigen::VectorXd>(options.prior_sigma.data(), n);
   }
-
-  // Every buffer of the iterations is allocated here: the loop below allocates nothing.
-  const int poses = data.size();
-  const Eigen::Index p = static_cast<Eigen::Index>(parameters.size());
-  NormalEquations equations(model, data, parameters, options.loss);
-  Eigen::MatrixXd JtJ(p, p), trial_JtJ(p, p), normal = Eigen::MatrixXd::Zero(p, p);
-  Eigen::VectorXd Jtb(p), trial_Jtb(p), gradient(p), dx(p), normal_dx(p), x_scaled(p);
-  Eigen::VectorXd trial_error(n);
-  Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> solver(p);
-  std::vector<double> norms(static_cast<size_t>(poses)), trial_norms(norms.size()),
-      scratch(norms.size()), weighted(norms.size()), trial_weighted(norms.size());
-  result.history.reserve(static_cast<size_t>(std::min(options.max_iterations, 4096)) + 1);
-
-  equations.setError(result.error);
-  double cost = equations.normalEquations(JtJ, Jtb, norms.data(), weighted.data());
-  if (prior) cost += addPrior(options.prior_sigma, parameters, result.error, JtJ, Jtb);
-  if (!std::isfinite(cost) || !JtJ.allFinite() || !Jtb.allFinite()) {
-    detail::refuseProblem(detail::kNonFiniteStart, &result);
-    return result;
-  }
-  const std::string deficiency = describeRankDeficiency(
-      JtJ, parameters, parameterNames(model), options.max_condition, &result.condition);
-  if (!deficiency.empty()) {
-    result.status = SolverStatus::kIllConditioned;
-    result.message = deficiency;
-    result.initial = detail::statisticsOfNorms(norms.data(), poses, scratch.data());
-    result.final = result.initial;
-    return result;
-  }
-  const double initial_cost = cost;
-  // Column scales are fixed at the start so that every iteration solves the same problem. The
-  // column norms are the square roots of the diagonal of J^T J.
-  const Eigen::VectorXd scales =
-      columnScalesFromNorms(JtJ.diagonal().cwiseSqrt(), options.scaling, poses);
-
-  result.initial = detail::statisticsOfNorms(norms.data(), poses, scratch.data());
-  result.history.push_back({0, result.initial, cost, 0.0, true});
-
-  double mu = options.mu0;
-  Stop stop = Stop::kIterationLimit;
-  bool refresh = true;
-  // Data the starting point fits to rounding level leave nothing to do.
-  const bool fits_already = cost <= kRoundingCostPerRow * std::max(1, residualRows(data));
-  if (fits_already) stop = Stop::kRounding;
-  for (int iteration = 1; !fits_already && iteration <= options.max_iterations; ++iteration) {
-    if (refresh) {
-      // J_s = J S: J_s^T J_s = S J^T J S and J_s^T b = S J^T b.
-      for (Eigen::Index j = 0; j < p; ++j) {
-        for (Eigen::Index i = j; i < p; ++i) normal(i, j) = scales[i] * JtJ(i, j) * scales[j];
-      }
-      gradient = scales.cwiseProduct(Jtb);
-      refresh = false;
-    }
-    if (cost == 0.0 || gradient.lpNorm<Eigen::Infinity>() <= options.gradient_tolerance) {
-      stop = Stop::kGradient;
-      break;
-    }
-    solver.compute(normal + mu * Eigen::MatrixXd::Identity(p, p));
-    dx = solver.solve(gradient);
-    const bool step_finite = solver.info() == Eigen::Success && dx.allFinite();
-    // Decrease of |b|^2 the linearised model predicts for this step. When even that is below the
-    // tolerance, the remaining changes are rounding: the fit is at its minimum.
-    normal_dx.noalias() = normal.selfadjointView<Eigen::Lower>() * dx;
-    const double predicted = 2.0 * dx.dot(gradient) - dx.dot(normal_dx);
-    if (step_finite && predicted <= options.cost_tolerance * cost) {
-      stop = Stop::kPredicted;
-      break;
-    }
-    trial_error = result.error;
-    for (Eigen::Index c = 0; c < p; ++c) trial_error[parameters[c]] += scales[c] * dx[c];
-    // The trial point's residuals come with its normal equations, in one pass over the poses:
-    // steps are mostly accepted, and an accepted step then needs no second pass.
-    double trial_cost = std::numeric_limits<double>::infinity();
-    if (step_finite) {
-      equations.setError(trial_error);
-      trial_cost = equations.normalEquations(trial_JtJ, trial_Jtb, trial_norms.data(),
-                                             trial_weighted.data());
-      if (prior) {
-        trial_cost += addPrior(options.prior_sigma, parameters, trial_error, trial_JtJ, trial_Jtb);
-      }
-    }
-    result.iterations = iteration;
-    if (!std::isfinite(trial_cost) || !step_finite) {
-      mu *= options.lambda;
-      result.history.push_back({iteration, result.history.back().errors, cost, mu, false});
-    } else if (trial_cost < cost) {
-      const double decrease = (cost - trial_cost) / cost;
-      for (Eigen::Index c = 0; c < p; ++c) x_scaled[c] = result.error[parameters[c]] / scales[c];
-      std::swap(result.error, trial_error);
-      std::swap(JtJ, trial_JtJ);
-      std::swap(Jtb, trial_Jtb);
-      std::swap(norms, trial_norms);
-      std::swap(weighted, trial_weighted);
-      cost = trial_cost;
-      const double used_mu = mu;
-      mu /= options.lambda;
-      refresh = true;
-      result.history.push_back({iteration,
-                                detail::statisticsOfNorms(norms.data(), poses, scratch.data()),
-                                cost, used_mu, true});
-      if (decrease <= options.cost_tolerance) {
-        stop = Stop::kDecrease;
-        break;
-      }
-      if (dx.norm() <= options.step_tolerance * (x_scaled.norm() + options.step_tolerance)) {
-        stop = Stop::kStep;
-        break;
-      }
-    } else {
-      result.history.push_back({iteration, result.history.back().errors, cost, mu, false});
-      mu *= options.lambda;
-      if (mu > options.max_mu) {
-        stop = Stop::kNoProgress;
-        break;
-      }
-    }
-  }
-  result.final = result.history.back().errors;
-  result.final_cost = cost;
-  result.weighted_squared_residuals = weighted;
-  // On data the model fits exactly, the residual can reach rounding level, where no step
-  // lowers it further: that is convergence, not a failure.
-  if (stop == Stop::kNoProgress &&
-      (cost <= 1e-24 * initial_cost ||
-       cost <= kRoundingCostPerRow * std::max(1, residualRows(data)))) {
-    stop = Stop::kRounding;
-  }
-  switch (stop) {
-    case Stop::kIterationLimit:
-      result.status = SolverStatus::kIterationLimit;
-      result.message = "reached the iteration limit of " + std::to_string(options.max_iterations);
-      break;
-    case Stop::kGradient:
-      result.status = SolverStatus::kConverged;
-      result.message = "gradient below tolerance: the fit is at a minimum";
-      break;
-    case Stop::kPredicted:
-      result.status = SolverStatus::kConverged;
-      result.message = "predicted decrease of the squared residual below tolerance";
-      break;
-    case Stop::kDecrease:
-      result.status = SolverStatus::kConverged;
-      result.message = "relative decrease of the squared residual below tolerance";
-      break;
-    case Stop::kStep:
-      result.status = SolverStatus::kConverged;
-      result.message = "step below tolerance";
-      break;
-    case Stop::kRounding:
-      result.status = SolverStatus::kConverged;
-      result.message = result.iterations == 0
-                           ? "the starting point fits the data to rounding level"
-                           : "the residual is at rounding level; no step lowers it further";
-      break;
-    case Stop::kNoProgress:
-      result.status = SolverStatus::kNoProgress;
-      result.message =
-          "no step lowers the residual (damping above " + std::to_string(options.max_mu) + ")";
-      break;
-  }
-  if (result.status == SolverStatus::kConverged && result.iterations <= 1) {
-    result.message += " (stopped after " + std::to_string(result.iterations) +
-                      (result.iterations == 1 ? " iteration" : " iterations") +
-                      ": the starting point already fits)";
-  }
+  LevenbergMarquardtRun run(model, data, parameters, options, result);
+  if (!run.start(parameterNames(model))) return result;
+  describeStop(run.finish(run.iterate()), options, result);
   return result;
 }
 
