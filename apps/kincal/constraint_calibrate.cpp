@@ -116,43 +116,6 @@ nlohmann::json accuracyJson(const ConsistencyReport& before, const ConsistencyRe
   return {{"before", toJson(before)}, {"after", toJson(after)}};
 }
 
-void drawFigure(const std::string& base, const ConsistencyReport& train_before,
-                const ConsistencyReport& train_after, const ConsistencyReport& test_before,
-                const ConsistencyReport& test_after) {
-  Figure f;
-  f.title = "Consistency error per tool position";
-  f.subtitle = "mean distance of the predicted ball centre from its socket's centroid";
-  f.x.label = "tool position (T: trained on, H: held out)";
-  f.y.label = "consistency error (mm)";
-  f.y.log_scale = true;
-  FigureSeries nominal, calibrated;
-  nominal.name = "nominal model";
-  calibrated.name = "calibrated";
-  nominal.style = calibrated.style = SeriesStyle::kBoxes;
-  nominal.color = "#b0b0b0";
-  calibrated.color = "#1f77b4";
-  double x = 0.0;
-  auto add = [&](const ConsistencyReport& b, const ConsistencyReport& a, const char* tag) {
-    for (size_t p = 0; p < a.positions.size(); ++p) {
-      x += 1.0;
-      nominal.x.push_back(x - 0.2);
-      calibrated.x.push_back(x + 0.2);
-      nominal.y.push_back(b.positions[p].mean_mm);
-      calibrated.y.push_back(a.positions[p].mean_mm);
-      nominal.labels.push_back("");
-      calibrated.labels.push_back(fmt::format("{} {}", tag, a.positions[p].position));
-    }
-  };
-  add(train_before, train_after, "T");
-  add(test_before, test_after, "H");
-  f.box_width = 0.35;
-  f.x.min = 0.3;
-  f.x.max = x + 0.7;
-  f.series = {nominal, calibrated};
-  const RenderedFigure out = renderFigure(f, base);
-  fmt::print("figure: {}\n", out.png_path);
-}
-
 /// The link masses for --joint-compliance: from the URDF the model was read from.
 GravityModel complianceGravity(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared,
                                const ConstraintSet& all) {
@@ -318,40 +281,33 @@ void heldOutWithoutOutliers(const KinematicModel& model, const ConstraintSet& te
 }
 
 /// The consistency before and after, trained and held out, printed and in `doc`.
-struct ConsistencyFigures {
-  ConsistencyReport train_before, train_after, test_before, test_after;
-};
-
-ConsistencyFigures consistencyFigures(const KinematicModel& model, const ConstraintSet& train,
-                                      const ConstraintSet& test, const ConstraintCliOptions& o,
-                                      const ConstraintCalibrationResult& result,
-                                      nlohmann::json* doc) {
+void addConsistency(const KinematicModel& model, const ConstraintSet& train,
+                    const ConstraintSet& test, const ConstraintCliOptions& o,
+                    const ConstraintCalibrationResult& result, nlohmann::json* doc) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(parameterCount(model));
   // The calibrated figures see the joints where the fitted compliance puts them.
   const auto real = [&](const ConstraintSet& set) {
     return deflectedConstraintSet(model, set, result.compliance);
   };
-  ConsistencyFigures f;
-  f.train_before = constraintConsistency(model, train, zero);
-  f.train_after = constraintConsistency(model, real(train), result.error);
+  const ConsistencyReport train_before = constraintConsistency(model, train, zero);
+  const ConsistencyReport train_after = constraintConsistency(model, real(train), result.error);
   const ConsistencyReport fitted_after =
       constraintConsistency(model, real(result.fitted), result.error);
   fmt::print("consistency error, nominal -> calibrated:\n");
-  printTable("train", f.train_before, f.train_after);
+  printTable("train", train_before, train_after);
   if (!result.outliers.empty()) {
     fmt::print("  train without the {} outliers: {:.3f} mm\n", result.outliers.size(),
                fitted_after.mean_mm);
   }
-  (*doc)["train"] = accuracyJson(f.train_before, f.train_after);
+  (*doc)["train"] = accuracyJson(train_before, train_after);
   (*doc)["train_without_outliers"] = toJson(fitted_after);
-  if (test.groups.empty()) return f;
-  f.test_before = constraintConsistency(model, test, zero);
-  f.test_after = constraintConsistency(model, real(test), result.error);
-  printTable("test", f.test_before, f.test_after);
+  if (test.groups.empty()) return;
+  const ConsistencyReport test_before = constraintConsistency(model, test, zero);
+  const ConsistencyReport test_after = constraintConsistency(model, real(test), result.error);
+  printTable("test", test_before, test_after);
   (*doc)["test_positions"] = toolPositions(test);
-  (*doc)["test"] = accuracyJson(f.test_before, f.test_after);
+  (*doc)["test"] = accuracyJson(test_before, test_after);
   if (o.outlier_factor > 0.0) heldOutWithoutOutliers(model, test, result, o.outlier_factor, doc);
-  return f;
 }
 
 /// --cross-validate: the whole procedure, the parameter choice included, repeated per fold.
@@ -383,7 +339,7 @@ void crossValidate(const KinematicModel& model, const ConstraintSet& train,
 /// The model, the JSON, the URDF, the figure and the Markdown report.
 void writeOutputs(const KinematicModel& model, const ConstraintCliOptions& o,
                   const SharedCalibrateInputs& shared, const ConstraintCalibrationResult& result,
-                  const ConsistencyFigures& f, const nlohmann::json& doc) {
+                  const nlohmann::json& doc) {
   const KinematicModel calibrated = withCorrections(model, result.error);
   if (!result.compliance_joints.empty() && (!shared.output.empty() || !shared.export_urdf.empty())) {
     fmt::print("note: the model file and the URDF hold the calibrated geometry; the joint "
@@ -397,7 +353,7 @@ void writeOutputs(const KinematicModel& model, const ConstraintCliOptions& o,
     writeUrdf(calibrated, shared.export_urdf, urdf);
   }
   if (!o.figure.empty()) {
-    drawFigure(o.figure, f.train_before, f.train_after, f.test_before, f.test_after);
+    fmt::print("figure: {}\n", renderFigure(constraintConsistencyFigure(doc), o.figure).png_path);
   }
   const std::string folder = reportFolder(shared);
   if (!folder.empty()) {
@@ -438,9 +394,9 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
                         {"identifiability", toJson(run.analysis)},
                         {"selection", selectionJson(run, options, model)},
                         {"calibration", toJson(result, model)}};
-  const ConsistencyFigures figures = consistencyFigures(model, train, test, o, result, &doc);
+  addConsistency(model, train, test, o, result, &doc);
   crossValidate(model, train, candidates, options, shared.cross_validate, &doc);
-  writeOutputs(model, o, shared, result, figures, doc);
+  writeOutputs(model, o, shared, result, doc);
   return kExitOk;
 }
 

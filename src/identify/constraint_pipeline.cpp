@@ -140,11 +140,7 @@ nlohmann::json selectionJson(const ConstraintRun& run, const ConstraintRunOption
                              const KinematicModel& model) {
   nlohmann::json out;
   if (run.selection) {
-    ConstraintSelectionOptions s;
-    s.cv.tolerance_length_mm = options.tolerance_length_mm;
-    s.cv.tolerance_angle_rad = options.tolerance_angle_rad;
-    s.max_scale = options.max_prior_scale;
-    out = toJson(*run.selection, s);
+    out = toJson(*run.selection);
   } else if (run.prior_scale > 0.0) {
     const bool fallback = options.rule == ConstraintRule::kCrossValidatedPrior;
     out = {{"description", fmt::format("every parameter the analysis keeps, fitted with a "

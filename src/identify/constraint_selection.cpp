@@ -61,7 +61,7 @@ ConstraintPriorCandidate scored(const KinematicModel& model, const ConstraintSet
   return c;
 }
 
-std::string describe(const ConstraintSelection& s, const ConstraintSelectionOptions& o) {
+std::string describe(const ConstraintSelection& s) {
   const ConstraintPriorCandidate& last = s.candidates.back();
   double chosen_mm = 0.0;
   for (const ConstraintPriorCandidate& c : s.candidates) {
@@ -75,11 +75,11 @@ std::string describe(const ConstraintSelection& s, const ConstraintSelectionOpti
   } else if (s.candidates.size() == 1) {
     why = "no wider prior is allowed";
   } else if (last.chosen) {
-    why = fmt::format("the widest tried ({:g} tolerances)", o.max_scale);
+    why = fmt::format("the widest tried ({:g} tolerances)", last.prior_scale);
   } else {
     why = fmt::format("{:g} tolerances predict no better by {:g} standard errors "
                       "({:+.4f} +- {:.4f} mm)",
-                      last.prior_scale, o.widen_standard_errors, last.improvement_mm,
+                      last.prior_scale, s.widen_standard_errors, last.improvement_mm,
                       last.standard_error_mm);
   }
   return fmt::format(
@@ -108,6 +108,9 @@ ConstraintSelection selectConstraintPrior(const KinematicModel& model, const Con
                                           const ConstraintSelectionOptions& options) {
   options.validate();
   ConstraintSelection s;
+  s.tolerance_length_mm = options.cv.tolerance_length_mm;
+  s.tolerance_angle_rad = options.cv.tolerance_angle_rad;
+  s.widen_standard_errors = options.widen_standard_errors;
   s.split = options.cv.split == ConstraintSplit::kByToolPosition ? "tool position" : "configuration";
   std::vector<double> narrower;
   s.candidates.push_back(scored(model, set, candidates, options, 1.0, &narrower));
@@ -125,12 +128,11 @@ ConstraintSelection selectConstraintPrior(const KinematicModel& model, const Con
     narrower = std::move(wider);
   }
   for (ConstraintPriorCandidate& c : s.candidates) c.chosen = c.prior_scale == s.prior_scale;
-  s.description = describe(s, options);
+  s.description = describe(s);
   return s;
 }
 
-nlohmann::json toJson(const ConstraintSelection& selection,
-                      const ConstraintSelectionOptions& options) {
+nlohmann::json toJson(const ConstraintSelection& selection) {
   nlohmann::json candidates = nlohmann::json::array();
   for (const ConstraintPriorCandidate& c : selection.candidates) {
     candidates.push_back({{"prior_scale", c.prior_scale},
@@ -143,10 +145,10 @@ nlohmann::json toJson(const ConstraintSelection& selection,
   return {{"rule", "prior"},
           {"description", selection.description},
           {"prior_scale", selection.prior_scale},
-          {"tolerance_length_mm", options.cv.tolerance_length_mm},
-          {"tolerance_angle_mrad", options.cv.tolerance_angle_rad * 1e3},
+          {"tolerance_length_mm", selection.tolerance_length_mm},
+          {"tolerance_angle_mrad", selection.tolerance_angle_rad * 1e3},
           {"split", selection.split},
-          {"widen_standard_errors", options.widen_standard_errors},
+          {"widen_standard_errors", selection.widen_standard_errors},
           {"candidates", candidates}};
 }
 

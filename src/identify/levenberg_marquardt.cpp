@@ -230,11 +230,11 @@ class LevenbergMarquardtRun {
                         const std::vector<int>& parameters, const SolverOptions& options,
                         CalibrationResult& result)
       : data_(data), parameters_(parameters), options_(options), result_(result),
-        n_(parameterCount(model)), poses_(data.size()),
+        poses_(data.size()),
         p_(static_cast<Eigen::Index>(parameters.size())), prior_(!options.prior_sigma.empty()),
         equations_(model, data, parameters, options.loss), JtJ_(p_, p_), trial_JtJ_(p_, p_),
         normal_(Eigen::MatrixXd::Zero(p_, p_)), Jtb_(p_), trial_Jtb_(p_), gradient_(p_), dx_(p_),
-        normal_dx_(p_), x_scaled_(p_), trial_error_(n_), solver_(p_),
+        normal_dx_(p_), x_scaled_(p_), trial_error_(parameterCount(model)), solver_(p_),
         norms_(static_cast<size_t>(poses_)), trial_norms_(norms_.size()), scratch_(norms_.size()),
         weighted_(norms_.size()), trial_weighted_(norms_.size()) {
     result_.history.reserve(static_cast<size_t>(std::min(options.max_iterations, 4096)) + 1);
@@ -370,7 +370,6 @@ class LevenbergMarquardtRun {
   const std::vector<int>& parameters_;
   const SolverOptions& options_;
   CalibrationResult& result_;
-  const int n_;
   const int poses_;
   const Eigen::Index p_;
   const bool prior_;

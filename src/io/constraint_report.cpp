@@ -596,6 +596,10 @@ bool gnuplotAvailable() {
 
 }  // namespace
 
+Figure constraintConsistencyFigure(const nlohmann::json& document) {
+  return consistencyFigure(JsonField(&document, "", kSource));
+}
+
 std::string constraintReportMarkdown(const nlohmann::json& document,
                                      const std::vector<std::string>& figures_drawn,
                                      const std::string& command_line) {

@@ -62,6 +62,9 @@ struct ConstraintSelection {
   std::string split;         ///< "tool position" or "configuration"
   std::vector<ConstraintPriorCandidate> candidates;  ///< in the order tried
   std::string description;   ///< the rule and the choice, in words
+  double tolerance_length_mm = 1.0;    ///< the prior's width at scale 1 (mm), as used
+  double tolerance_angle_rad = 1e-3;   ///< and for angles (rad)
+  double widen_standard_errors = 2.0;  ///< how clearly a wider prior had to predict better
 };
 
 /// Chooses the prior's width on `set` from `candidates` (see the file comment).
@@ -70,7 +73,6 @@ ConstraintSelection selectConstraintPrior(const KinematicModel& model, const Con
                                           const ConstraintSelectionOptions& options);
 
 /// Rule, split, chosen scale, tolerances and each candidate.
-nlohmann::json toJson(const ConstraintSelection& selection,
-                      const ConstraintSelectionOptions& options);
+nlohmann::json toJson(const ConstraintSelection& selection);
 
 }  // namespace kincal

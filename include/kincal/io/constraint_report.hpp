@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "kincal/io/gnuplot_figure.hpp"
+
 namespace kincal {
 
 /// Writes folder/report.md and its figures from the JSON document of a constraint
@@ -39,5 +41,10 @@ std::vector<std::string> writeConstraintReport(const nlohmann::json& doc, const 
 std::string constraintReportMarkdown(const nlohmann::json& doc,
                                      const std::vector<std::string>& figures_drawn,
                                      const std::string& command_line = "");
+
+/// The report's first figure from the same document: the consistency error per tool position,
+/// nominal and calibrated, trained on (T) and held out (H), log scale (`--figure` draws it too).
+/// Throws InputError as writeConstraintReport.
+Figure constraintConsistencyFigure(const nlohmann::json& doc);
 
 }  // namespace kincal
