@@ -85,6 +85,7 @@ add_library(kincal
   src/measure/constraint_measurement.cpp
   src/measure/constraint_residuals.cpp
   src/measure/constraint_metrics.cpp
+  src/measure/constraint_fit_quality.cpp
   src/identify/constraint_identifiability.cpp
   src/identify/constraint_calibration.cpp
   src/identify/constraint_validation.cpp

@@ -763,7 +763,9 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
                   "parameter but exact redundancies, fitted with a Gaussian prior of 1, 2 or 4 "
                   "times the tolerance, +-1 mm / +-1 mrad or the model's prior_sigma; the "
                   "prefixes of the elimination path are shown against it), paper (remove while "
-                  "k(J) > --threshold) or prior (the prior at the tolerance itself, no choice)")
+                  "k(J) > --threshold) or prior (the prior at the tolerance itself, no choice). "
+                  "With --sockets or --groups, cv starts at the tolerance and doubles it while "
+                  "the cross-validation says clearly that a wider prior predicts better")
       ->capture_default_str();
   sub->add_flag("--no-reanalyze", o->no_reanalyze,
                 "Keep the identifiable set found at the nominal geometry (no second stage)");
@@ -791,7 +793,8 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--accept-poor-fit", o->setup.accept_poor_fit,
                 "Write the model even when the fit does not explain the measurements (residuals "
-                "over 20 sigma, or orientations over 3 deg rms)");
+                "over 20 sigma, or orientations over 3 deg rms; with --sockets or --groups: "
+                "contacts or known distances over 20 sigma)");
   // Constraint rows (ball in socket) instead of measurements: constraint_calibrate.cpp.
   auto constraints = std::make_shared<ConstraintCliOptions>();
   addConstraintOptions(sub, constraints.get());
@@ -820,6 +823,7 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
     shared.report = o->report;
     shared.no_report = o->no_report;
     shared.command_line = commandLine();
+    shared.accept_poor_fit = o->setup.accept_poor_fit;
     return runConstraintCalibration(*constraints, shared);
   };
 }

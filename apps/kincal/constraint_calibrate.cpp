@@ -23,6 +23,7 @@
 #include "kincal/io/socket_data.hpp"
 #include "kincal/io/urdf.hpp"
 #include "kincal/measure/constraint_compliance.hpp"
+#include "kincal/measure/constraint_fit_quality.hpp"
 #include "kincal/measure/constraint_metrics.hpp"
 #include "kincal/model/units.hpp"
 
@@ -388,12 +389,24 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
     return kExitNumerical;
   }
   printCompliance(result, model);
+  const ConstraintSet fitted = deflectedConstraintSet(model, result.fitted, result.compliance);
+  const ConstraintFitQuality quality =
+      assessConstraintFitQuality(fitted, constraintConsistency(model, fitted, result.error));
+  if (quality.poor && !shared.accept_poor_fit) {
+    fmt::print(stderr,
+               "kincal: the calibration must not be used: the fit does not explain the "
+               "measurements: {}; nothing is written (--accept-poor-fit writes it anyway)\n",
+               quality.message);
+    return kExitNumerical;
+  }
+  if (quality.poor) fmt::print("warning: {}; written as asked (--accept-poor-fit)\n", quality.message);
   nlohmann::json doc = {{"model", model.name},
                         {"sockets", o.sockets.empty() ? o.groups : o.sockets},
                         {"train_positions", toolPositions(train)},
                         {"identifiability", toJson(run.analysis)},
                         {"selection", selectionJson(run, options, model)},
-                        {"calibration", toJson(result, model)}};
+                        {"calibration", toJson(result, model)},
+                        {"fit_quality", toJson(quality)}};
   addConsistency(model, train, test, o, result, &doc);
   crossValidate(model, train, candidates, options, shared.cross_validate, &doc);
   writeOutputs(model, o, shared, result, doc);

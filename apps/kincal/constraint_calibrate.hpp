@@ -44,6 +44,7 @@ struct SharedCalibrateInputs {
   std::string report;         ///< the Markdown report's folder (empty: from the output)
   bool no_report = false;
   std::string command_line;   ///< as typed, for the report
+  bool accept_poor_fit = false;  ///< write the model even when the fit does not explain the rows
 };
 
 /// Adds --sockets, --socket-distance, --distance-sigma-mm, --contact-sigma-mm, --train,

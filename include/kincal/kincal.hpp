@@ -28,6 +28,7 @@
 #include "kincal/measure/constraint_compliance.hpp"
 #include "kincal/measure/constraint_measurement.hpp"
 #include "kincal/measure/constraint_metrics.hpp"
+#include "kincal/measure/constraint_fit_quality.hpp"
 #include "kincal/measure/constraint_residuals.hpp"
 #include "kincal/measure/error_statistics.hpp"
 #include "kincal/measure/measurement.hpp"

@@ -16,6 +16,7 @@
 #include "kincal/io/socket_data.hpp"
 #include "kincal/io/urdf.hpp"
 #include "kincal/measure/constraint_compliance.hpp"
+#include "kincal/measure/constraint_fit_quality.hpp"
 #include "kincal/measure/constraint_metrics.hpp"
 
 namespace kincal::python {
@@ -35,6 +36,7 @@ struct SocketSettings {
   double contact_sigma_mm = kDefaultContactSigma_mm;
   double distance_sigma_mm = 0.1;
   int max_iterations = 200;
+  bool accept_poor_fit = false;
 };
 
 ConstraintSet readSockets(const KinematicModel& model, const std::string& sockets,
@@ -89,10 +91,21 @@ py::object calibrateSockets(const KinematicModel& model, const std::string& sock
                            {"selection", selectionJson(run, options, model)},
                            {"calibration", toJson(result, model)}};
   py::dict arrays;
-  arrays["usable"] = result.usable();
+  bool usable = result.usable();
   arrays["status"] = statusName(result.status);
+  if (usable) {
+    const ConstraintSet fitted = real(result.fitted);
+    const ConstraintFitQuality quality =
+        assessConstraintFitQuality(fitted, constraintConsistency(model, fitted, result.error));
+    report["fit_quality"] = toJson(quality);
+    if (quality.poor && !s.accept_poor_fit) {
+      usable = false;
+      arrays["status"] = "poor fit";
+    }
+  }
+  arrays["usable"] = usable;
   arrays["errors"] = toArray(result.error);
-  if (result.usable()) {
+  if (usable) {
     report["train"] = {{"before", toJson(constraintConsistency(model, train, zero))},
                        {"after", toJson(constraintConsistency(model, real(train), result.error))}};
     if (!test.groups.empty()) {
@@ -122,7 +135,7 @@ void bindConstraints(py::module_& m) {
          std::optional<std::string> joint_compliance,
          std::optional<std::string> urdf_base, std::optional<std::string> urdf_tip,
          const std::string& angle_unit, double contact_sigma_mm, double distance_sigma_mm,
-         int max_iterations) {
+         int max_iterations, bool accept_poor_fit) {
         SocketSettings s;
         s.socket_distance_mm = socket_distance_mm;
         s.train = train;
@@ -137,6 +150,7 @@ void bindConstraints(py::module_& m) {
         s.contact_sigma_mm = contact_sigma_mm;
         s.distance_sigma_mm = distance_sigma_mm;
         s.max_iterations = max_iterations;
+        s.accept_poor_fit = accept_poor_fit;
         return calibrateSockets(model, sockets, s);
       },
       py::arg("model"), py::arg("sockets"), py::kw_only(),
@@ -146,7 +160,7 @@ void bindConstraints(py::module_& m) {
       py::arg("joint_compliance") = py::none(), py::arg("urdf_base") = py::none(),
       py::arg("urdf_tip") = py::none(), py::arg("angle_unit") = "rad",
       py::arg("contact_sigma_mm") = kDefaultContactSigma_mm, py::arg("distance_sigma_mm") = 0.1,
-      py::arg("max_iterations") = 200,
+      py::arg("max_iterations") = 200, py::arg("accept_poor_fit") = false,
       R"(Calibrates `model` from ball-in-socket recordings, as `kincal calibrate --sockets` does.
 
 sockets: a folder of tool positions, each with hole_<k>.csv files (one configuration per line,
@@ -159,11 +173,13 @@ the program's --select: "cv" (every parameter but exact redundancies, with a Gau
 the tolerance, widened while the cross-validation says so), "prior" (the tolerance, no choice)
 or "paper" (removed while the condition number is above threshold). joint_compliance: the path of a URDF whose links carry
 <inertial> masses (imported with urdf_base, urdf_tip, as the model was): each joint's
-compliance under gravity (rad/(N m)) is fitted with the geometry. Returns a
+compliance under gravity (rad/(N m)) is fitted with the geometry. A fit that does not explain
+its rows (contacts or known distances over 20 sigma: a set-up mistake such as a joint unit) is
+not usable, status 'poor fit', unless accept_poor_fit. Returns a
 SocketCalibration record: usable, status, errors (parameter errors, mm, rad), compliance
 (per joint, rad/(N m), or None), calibrated_model (or None), and to_dict() with
-identifiability, calibration (joint_compliance included), train and test figures (mm) as the
-program's JSON.)");
+identifiability, selection, calibration (joint_compliance included), fit_quality, train and
+test figures (mm) as the program's JSON.)");
 }
 
 }  // namespace kincal::python

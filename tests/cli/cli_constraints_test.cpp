@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+
 #include "test_support.hpp"
 
 namespace kincal {
@@ -199,6 +201,30 @@ TEST(CliConstraints, TestPositionsAreKnownApartFromTheTrainingOnesAndNeedThem) {
   ASSERT_EQ(one.exit_code, 0) << one.out << one.err;
   const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/r.json"));
   EXPECT_EQ(report["test_positions"], nlohmann::json::array({"right"}));
+}
+
+// Joint values in radians read as degrees: the arm barely moves, each socket's cloud shrinks and
+// the fit "converges" 49 mm short of the 50 mm distance. That must not be called a calibration.
+TEST(CliConstraints, JointsReadInTheWrongUnitAreRefusedAsAPoorFit) {
+  const std::string dir = makeTempDir("kincal-panda-poor");
+  std::vector<std::string> args = {
+      "calibrate", "--model", sourcePath("data/examples/panda_sockets/panda.urdf"), "--urdf-tip",
+      "ball_link", "--sockets", sourcePath("data/examples/panda_sockets/panda_1"),
+      "--socket-distance", "50mm", "--socket-angle-unit", "deg", "--train", "front",
+      "--cross-validate", "none", "-o", dir + "/cal.yaml", "--json", dir + "/r.json"};
+  const CliRun refused = runCli(args);
+  EXPECT_EQ(refused.exit_code, 3) << refused.out << refused.err;
+  EXPECT_NE(refused.err.find("the known distances are missed by"), std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/cal.yaml"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/r.json"));
+  args.push_back("--accept-poor-fit");
+  const CliRun accepted = runCli(args);
+  ASSERT_EQ(accepted.exit_code, 0) << accepted.out << accepted.err;
+  EXPECT_NE(accepted.out.find("warning: the known distances are missed by"), std::string::npos);
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/r.json"));
+  EXPECT_TRUE(report["fit_quality"]["poor"].get<bool>());
+  EXPECT_GT(report["fit_quality"]["distance_ratio"].get<double>(), 20.0);
 }
 
 }  // namespace

@@ -80,3 +80,18 @@ def test_published_protocol_equals_the_program(cli, tmp_path, json_close):
         json_close(ours[part], theirs[part])
     with pytest.raises(kincal.InputError, match="also trained on"):
         kincal.calibrate_sockets(model, str(PANDA / "panda_2"), train=["high"], test=["high"])
+
+
+def test_joints_in_the_wrong_unit_are_a_poor_fit():
+    """Radians read as degrees: the fit converges 49 mm short of the distance, and is refused."""
+    urdf = str(PANDA / "panda.urdf")
+    model = kincal.load_model(urdf, urdf_tip="ball_link")
+    r = kincal.calibrate_sockets(model, str(PANDA / "panda_1"), socket_distance_mm=50.0,
+                                 train=["front"], angle_unit="deg")
+    assert not r.usable
+    assert r.status == "poor fit"
+    assert r.calibrated_model is None
+    assert r.to_dict()["fit_quality"]["distance_ratio"] > 20
+    kept = kincal.calibrate_sockets(model, str(PANDA / "panda_1"), socket_distance_mm=50.0,
+                                    train=["front"], angle_unit="deg", accept_poor_fit=True)
+    assert kept.usable and kept.calibrated_model is not None
