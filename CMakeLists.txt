@@ -87,6 +87,7 @@ add_library(kincal
   src/model/jacobian.cpp
   src/model/gravity_torque.cpp
   src/model/joint_error_basis.cpp
+  src/model/joint_errors.cpp
   src/measure/measurement.cpp
   src/model/orientation.cpp
   src/measure/error_statistics.cpp
@@ -133,6 +134,7 @@ add_library(kincal
   src/identify/setup_diagnosis.cpp
   src/identify/cross_validation.cpp
   src/identify/model_selection.cpp
+  src/identify/joint_error_selection.cpp
   src/identify/frame_registration.cpp
   src/campaign/selection_comparison.cpp
   src/campaign/study.cpp

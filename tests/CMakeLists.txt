@@ -23,6 +23,7 @@ target_include_directories(kincal_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 kincal_add_test(model elementary_transform_test)
 kincal_add_test(model jacobian_test)
 kincal_add_test(model joint_error_basis_test)
+kincal_add_test(model joint_errors_test)
 kincal_add_test(io urdf_gravity_test)
 kincal_add_test(identify identifiability_test)
 kincal_add_test(identify levenberg_marquardt_test)

@@ -44,6 +44,9 @@ struct CalibrateOptions {
   std::string solver = "kincal";
   bool no_reanalyze = false;
   std::string select = "cv";  ///< --select: how the parameter set is chosen
+  std::string joint_errors = "auto";  ///< --joint-errors: auto, none or a list of families
+  std::string gravity = "0,0,-1";     ///< --gravity: its direction in the robot's base frame
+  std::string harmonic_orders = "1,2";
   SolverOptions solver_options;
   std::vector<std::string> free, fixed, only;
   CsvCliOptions csv;
@@ -73,6 +76,10 @@ CalibrationWorkflowOptions workflowOptions(const CalibrateOptions& o) {
   w.register_frames = frameRegistrationSetting(o.register_frames, "--register");
   w.solver = solverSetting(o.solver, "--solver");
   w.selection = parameterSelectionSetting(o.select, "--select");
+  w.joint_errors = jointErrorsSetting(o.joint_errors, "--joint-errors");
+  w.joint_errors.request.gravity_base_m_s2 = gravitySetting(o.gravity, "--gravity");
+  w.joint_errors.request.harmonic_orders =
+      harmonicOrdersSetting(o.harmonic_orders, "--harmonic-orders");
   w.reanalyze = !o.no_reanalyze;
   w.free = o.free;
   w.fix = o.fixed;
@@ -211,7 +218,11 @@ void writeOutputs(const CalibrateOptions& o, const CalibrateInputs& in,
 
 int runCalibrate(const CalibrateOptions& o) {
   const CalibrateInputs in = readInputs(o);
-  const CalibrationWorkflowOptions options = workflowOptions(o);
+  CalibrationWorkflowOptions options = workflowOptions(o);
+  // Known masses: the URDF's <inertial> elements (a model file holds its own).
+  if (isUrdfPath(o.model) && options.joint_errors.mode == JointErrorSetting::Mode::kGiven) {
+    options.joint_errors.request.masses = readUrdfGravity(o.model, o.urdf).masses;
+  }
   const CalibrationWorkflowResult r =
       runCalibrationWorkflow(in.model, in.measured, options, in.validation, printWorkflowMessage);
   if (r.usable()) {
@@ -230,7 +241,7 @@ const std::vector<std::string> kTrackerOnlyOptions = {
     "--weights", "--register",     "--export-table",     "--mu0",    "--lambda",
     "--orientation-frame",         "--no-reanalyze",     "--accept-implausible",
     "--ur-calibration", "--export-ur-calibration", "--urdf-world-link", "--urdf-tcp-joint",
-    "--urdf-tcp-link"};
+    "--urdf-tcp-link", "--joint-errors", "--gravity", "--harmonic-orders"};
 
 /// Options of the constraint path that the tracker path does not use.
 const std::vector<std::string> kConstraintOnlyOptions = {
@@ -323,6 +334,19 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
                   "k(J) > --threshold) or prior (the prior at the tolerance itself, no choice). "
                   "With --sockets or --groups, cv starts at the tolerance and doubles it while "
                   "the cross-validation says clearly that a wider prior predicts better")
+      ->capture_default_str();
+  sub->add_option("--joint-errors", o->joint_errors,
+                  "Pose-dependent joint errors: auto (with --select cv, gravity deflection and "
+                  "joint harmonics, each kept only when it predicts held-out configurations "
+                  "better), none (the geometry alone), or a list of gravity, harmonics and "
+                  "known-masses (the URDF's or model file's masses) kept whatever the data say")
+      ->capture_default_str();
+  sub->add_option("--gravity", o->gravity,
+                  "Direction of gravity in the robot's base frame, x,y,z (0,0,-1 upright; a wall "
+                  "or ceiling mount otherwise); the instrument's world frame does not change it")
+      ->capture_default_str();
+  sub->add_option("--harmonic-orders", o->harmonic_orders,
+                  "Orders of the joint harmonics, sin and cos of n times the joint angle")
       ->capture_default_str();
   sub->add_flag("--no-reanalyze", o->no_reanalyze,
                 "Keep the identifiable set found at the nominal geometry (no second stage)");

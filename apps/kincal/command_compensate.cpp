@@ -8,6 +8,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "kincal/io/setting_text.hpp"
 #include "kincal/deploy/compensation.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
@@ -36,33 +37,12 @@ struct CompensateOptions {
   std::string angle_unit, length_unit;
 };
 
-/// The numbers of a comma-separated list, each finite; `what` names the option in errors.
-std::vector<double> parseNumberList(const std::string& text, const std::string& what) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string field;
-  while (std::getline(in, field, ',')) {
-    size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(field, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || field.find_first_not_of(" \t", used) != std::string::npos ||
-        !std::isfinite(value)) {
-      throw InputError(fmt::format("{}: '{}' is not a number", what, field));
-    }
-    values.push_back(value);
-  }
-  return values;
-}
 
 /// The --seed values: one per joint, in the angle unit (deg unless --angle-unit) for revolute
 /// joints and the length unit (mm unless --length-unit) for prismatic ones.
 Eigen::VectorXd parseSeed(const std::string& text, const KinematicModel& model,
                           const CsvUnits& units) {
-  const std::vector<double> values = parseNumberList(text, "--seed");
+  const std::vector<double> values = numberListSetting(text, "--seed");
   if (static_cast<int>(values.size()) != jointCount(model)) {
     throw InputError(fmt::format("--seed: {} values given, the model '{}' has {} joints",
                                  values.size(), model.name, jointCount(model)));
@@ -120,7 +100,7 @@ std::pair<std::string, Eigen::Isometry3d> parseFrame(const std::string& text,
       (option == "--base-frame" && value == "world")) {
     return {text.substr(0, equals), Eigen::Isometry3d::Identity()};
   }
-  const std::vector<double> v = parseNumberList(value, option + " " + text);
+  const std::vector<double> v = numberListSetting(value, option + " " + text);
   if (v.size() != 6) {
     throw InputError(fmt::format("{} '{}': {} values; expected x,y,z,a,b,c (mm and deg)", option,
                                  text, v.size()));

@@ -6,6 +6,7 @@
 
 #include "cli_support.hpp"
 #include "commands.hpp"
+#include "kincal/io/setting_text.hpp"
 #include "constraint_simulate.hpp"
 #include "kincal/campaign/simulation.hpp"
 #include "kincal/identify/frame_registration.hpp"
@@ -32,6 +33,9 @@ struct SimulateOptions {
   double orientation_noise_deg = -1.0;  ///< < 0: positions only
   double outliers = 0.0;
   std::vector<double> world;  ///< x, y, z (mm), rx, ry, rz (deg): the instrument's frame
+  double joint_deflection_mrad = 0.0;  ///< gravity deflection at the largest torque
+  double joint_harmonics_mrad = 0.0;   ///< harmonics of orders 1 and 2, up to this
+  std::string gravity;                 ///< x,y,z in the base frame; empty: upright
 };
 
 std::string defaultTrueModelPath(const std::string& output) {
@@ -47,6 +51,9 @@ int runSimulate(const SimulateOptions& o) {
     throw InputError("--poses must be at least 1 (got " + std::to_string(o.poses) + ")");
   if (o.length_error_mm < 0 || o.angle_error_rad < 0) {
     throw InputError("--length-error-mm and --angle-error-rad must not be negative");
+  }
+  if (!(o.joint_deflection_mrad >= 0.0 && o.joint_harmonics_mrad >= 0.0)) {
+    throw InputError("--joint-deflection-mrad and --joint-harmonics-mrad must not be negative");
   }
   if (!(o.outliers >= 0.0 && o.outliers <= 1.0)) {
     throw InputError("--outliers must be a fraction in [0, 1] (got " + std::to_string(o.outliers) +
@@ -73,8 +80,13 @@ int runSimulate(const SimulateOptions& o) {
   refuseToOverwriteInputs(true_model_path, {o.model});
 
   Random rng(o.seed);
-  const Eigen::VectorXd true_error =
+  Eigen::VectorXd true_error =
       drawParameterErrors(model, {o.length_error_mm, o.angle_error_rad}, rng);
+  SimulatedJointErrors joint_errors;
+  joint_errors.deflection_rad = o.joint_deflection_mrad * 1e-3;
+  joint_errors.harmonic_rad = o.joint_harmonics_mrad * 1e-3;
+  if (!o.gravity.empty()) joint_errors.gravity_base_m_s2 = gravitySetting(o.gravity, "--gravity");
+  model = withSimulatedJointErrors(model, joint_errors, rng, &true_error);
   const auto qs = randomConfigurations(model, o.poses, rng);
   SimulatedInstrument instrument;
   instrument.position_noise = noise;
@@ -144,6 +156,17 @@ CommandRunner addSimulateCommand(CLI::App& app) {
   sub->add_option("--angle-error-rad", o->angle_error_rad,
                   "True angle errors are uniform in +-this (rad)")
       ->capture_default_str();
+  sub->add_option("--joint-deflection-mrad", o->joint_deflection_mrad,
+                  "The true robot's joints give way under gravity: by up to this at the largest "
+                  "torque of random link masses (mrad; 0: rigid)")
+      ->capture_default_str();
+  sub->add_option("--joint-harmonics-mrad", o->joint_harmonics_mrad,
+                  "The true robot's joints carry harmonics of orders 1 and 2 of their angle, "
+                  "coefficients up to this (mrad; 0: none)")
+      ->capture_default_str();
+  sub->add_option("--gravity", o->gravity,
+                  "With --joint-deflection-mrad: direction of gravity in the base frame, x,y,z "
+                  "(default 0,0,-1)");
   sub->add_option("--json", o->json, "Also write the true errors (and outlier rows) as JSON");
   sub->add_option("--orientation-noise-deg", o->orientation_noise_deg,
                   "Measure orientations too (6-D), with this Gaussian noise per axis (deg)");

@@ -70,7 +70,11 @@ TrialOutcome runTrial(const KinematicModel& model, const MonteCarloOptions& opti
   // The validation poses against the noise-free true robot: three evaluations of the chain per
   // pose (true, nominal, calibrated) sharing the joints' trigonometry.
   const detail::ChainKernel kernel(model, {});
+  // With joint errors the joints' terms depend on the errors too: one set for each.
   const detail::PoseTerms terms(kernel, validation);
+  detail::PoseTerms true_terms = terms, calibrated_terms = terms;
+  true_terms.update(kernel, true_error);
+  calibrated_terms.update(kernel, result.error);
   detail::ChainConstants truth(kernel), nominal(kernel), calibrated(kernel);
   truth.set(kernel, true_error);
   nominal.set(kernel, Eigen::VectorXd());
@@ -78,9 +82,10 @@ TrialOutcome runTrial(const KinematicModel& model, const MonteCarloOptions& opti
   std::vector<double> before(validation.size()), after(validation.size()),
       scratch(validation.size());
   for (size_t i = 0; i < validation.size(); ++i) {
-    const Eigen::Vector3d p_true = detail::chainPosition(kernel, truth, terms.of(i));
+    const Eigen::Vector3d p_true = detail::chainPosition(kernel, truth, true_terms.of(i));
     before[i] = (p_true - detail::chainPosition(kernel, nominal, terms.of(i))).norm();
-    after[i] = (p_true - detail::chainPosition(kernel, calibrated, terms.of(i))).norm();
+    after[i] =
+        (p_true - detail::chainPosition(kernel, calibrated, calibrated_terms.of(i))).norm();
   }
   const int count = static_cast<int>(validation.size());
   outcome.before = detail::statisticsOfNorms(before.data(), count, scratch.data());

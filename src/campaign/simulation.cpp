@@ -1,5 +1,7 @@
 #include "kincal/campaign/simulation.hpp"
 
+#include "kincal/model/joint_errors.hpp"
+
 #include <cmath>
 #include <algorithm>
 #include <sstream>
@@ -31,6 +33,39 @@ Eigen::VectorXd drawParameterErrors(const KinematicModel& model, const Parameter
     error[static_cast<Eigen::Index>(k)] = rng.uniform(-bound, bound);
   }
   return error;
+}
+
+KinematicModel withSimulatedJointErrors(const KinematicModel& model,
+                                        const SimulatedJointErrors& spec, Random& rng,
+                                        Eigen::VectorXd* true_error) {
+  if (!spec.any()) return model;
+  JointErrorRequest request;
+  request.gravity_base_m_s2 = spec.gravity_base_m_s2;
+  if (spec.deflection_rad > 0.0) {
+    request.families.push_back(JointErrorFamily::kGravityKnownMasses);
+    for (size_t k = 0; k < model.chain.size(); ++k) {
+      if (model.chain[k].joint < 0) continue;
+      LinkMass m;
+      m.link = model.joints[static_cast<size_t>(model.chain[k].joint)].name + "_body";
+      m.frame = static_cast<int>(k);
+      m.mass_kg = rng.uniform(2.0, 30.0);
+      m.com_mm = Eigen::Vector3d(rng.uniform(-300.0, 300.0), rng.uniform(-300.0, 300.0),
+                                 rng.uniform(-300.0, 300.0));
+      request.masses.push_back(m);
+    }
+  }
+  if (spec.harmonic_rad > 0.0) request.families.push_back(JointErrorFamily::kHarmonic);
+  const KinematicModel out = withJointErrorTerms(model, request, {});
+  const Eigen::Index before = true_error->size();
+  true_error->conservativeResize(parameterCount(out));
+  for (Eigen::Index k = before; k < true_error->size(); ++k) {
+    const ElementaryTransform& t = out.chain[static_cast<size_t>(k)];
+    const JointErrorTerm& term = out.joint_errors.terms[static_cast<size_t>(t.term)];
+    (*true_error)[k] = term.family == JointErrorFamily::kHarmonic
+                           ? rng.uniform(-spec.harmonic_rad, spec.harmonic_rad)
+                           : spec.deflection_rad * rng.uniform(0.5, 1.0);
+  }
+  return out;
 }
 
 std::vector<Eigen::VectorXd> randomConfigurations(const KinematicModel& model, int count,

@@ -1,5 +1,7 @@
 #include "kincal/deploy/inverse_kinematics.hpp"
 
+#include "kincal/model/joint_errors.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
@@ -457,6 +459,13 @@ Eigen::Isometry3d jointJacobian(const KinematicModel& model, const Eigen::Vector
     const ElementaryTransform& t = model.chain[k];
     if (t.joint < 0) continue;
     J_out->col(t.joint) += t.joint_sign * J_parameters.col(static_cast<Eigen::Index>(k));
+  }
+  if (hasJointErrors(model)) {
+    // The chain turns at q + delta_q(q): d p / d q = J_actual (I + d delta_q / d q).
+    Eigen::MatrixXd d_delta_dq;
+    jointErrorsAt(model, q, error, &d_delta_dq);
+    const Eigen::MatrixXd J_actual = *J_out;
+    J_out->noalias() += J_actual * d_delta_dq;
   }
   return T;
 }

@@ -17,13 +17,23 @@
 //   PoseTerms terms(kernel, configurations(data));  // allocates: once per calibration
 //   ChainConstants constants(kernel);       // allocates
 //   constants.set(kernel, error);           // no allocation
+//   terms.update(kernel, error);            // only a model with joint errors needs it
 //   Eigen::Vector3d p = kernel.position(constants, terms.of(i));
+//
+// Joint errors (joint_errors.hpp) enter as the joint values of the pose: the per-pose terms
+// are those of q + delta_q(q), and delta_q depends on the parameter vector, so that a model
+// with joint errors refreshes them (PoseTerms::update) whenever its errors change. The
+// coefficients themselves are the identity in the chain; the column of coefficient k is its
+// basis value times the column of its joint's transform, kept as the chain is walked.
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <vector>
 
+#include "kincal/model/joint_errors.hpp"
 #include "kincal/model/kinematic_model.hpp"
 
 namespace kincal::detail {
@@ -38,6 +48,13 @@ struct ChainLink {
   int target = -1;       ///< -1: common chain; k: only on the path to target k
   double joint_sign = 1.0;
   double nominal = 0.0;  ///< mm or rad
+  /// A joint error coefficient: its term's index (its basis value is in the pose terms), and
+  /// the chain index of its joint's transform. -1 for the geometry.
+  int term = -1;
+  int term_joint_link = -1;
+  /// A joint transform some free coefficient acts through: its slot among those (6 doubles of
+  /// scratch each, after the free rotations'), or -1.
+  int term_keep = -1;
 };
 
 /// The running world frame of a chain: rotation R (columns are the frame's axes) and origin o.
@@ -91,8 +108,9 @@ class ChainKernel {
     }
     free_count_ = static_cast<int>(free_parameters.size());
     for (const ChainLink& link : links_) {
-      if (link.rotation && link.free_column >= 0) ++free_rotations_;
+      if (link.rotation && link.free_column >= 0 && link.term < 0) ++free_rotations_;
     }
+    if (hasJointErrors(model)) linkJointErrors(model);
   }
 
   const std::vector<ChainLink>& links() const { return links_; }
@@ -100,10 +118,40 @@ class ChainKernel {
   int jointLinks() const { return joint_links_; }
   int freeCount() const { return free_count_; }
   int freeRotations() const { return free_rotations_; }
+  /// Doubles of scratch chainFrameAndJacobian needs.
+  size_t scratchSize() const {
+    return 6 * static_cast<size_t>(std::max(free_rotations_ + term_keeps_, 1));
+  }
   bool hasTargets() const { return has_targets_; }
+  /// The model, when it has joint errors (null otherwise): PoseTerms evaluates them.
+  const KinematicModel* jointErrorModel() const { return joint_error_model_.get(); }
+  int termCount() const { return term_count_; }
 
  private:
+  void linkJointErrors(const KinematicModel& model) {
+    joint_error_model_ = std::make_shared<const KinematicModel>(model);
+    term_count_ = static_cast<int>(model.joint_errors.terms.size());
+    std::vector<int> joint_link(model.joints.size(), -1);
+    for (size_t k = 0; k < links_.size(); ++k) {
+      if (links_[k].joint >= 0) joint_link[static_cast<size_t>(links_[k].joint)] = static_cast<int>(k);
+    }
+    for (size_t k = 0; k < links_.size(); ++k) {
+      ChainLink& link = links_[k];
+      link.term = model.chain[k].term;
+      if (link.term < 0) continue;
+      link.nominal = 0.0;  // the identity in the chain
+      const int joint = model.joint_errors.terms[static_cast<size_t>(link.term)].joint;
+      link.term_joint_link = joint_link[static_cast<size_t>(joint)];
+      link.joint_sign = links_[static_cast<size_t>(link.term_joint_link)].joint_sign;
+      ChainLink& through = links_[static_cast<size_t>(link.term_joint_link)];
+      if (link.free_column >= 0 && through.term_keep < 0) through.term_keep = term_keeps_++;
+    }
+  }
+
   std::vector<ChainLink> links_;
+  std::shared_ptr<const KinematicModel> joint_error_model_;
+  int term_count_ = 0;
+  int term_keeps_ = 0;
   bool has_targets_ = false;
   int joint_links_ = 0;
   int free_count_ = 0;
@@ -123,7 +171,9 @@ class ChainConstants {
   void set(const ChainKernel& kernel, const Eigen::VectorXd& error) {
     const std::vector<ChainLink>& links = kernel.links();
     for (size_t k = 0; k < links.size(); ++k) {
-      const double e = error.size() == 0 ? 0.0 : error[static_cast<Eigen::Index>(k)];
+      const double e = error.size() == 0 || links[k].term >= 0
+                           ? 0.0
+                           : error[static_cast<Eigen::Index>(k)];
       value_[k] = links[k].nominal + e;
       if (links[k].rotation) {
         cos_[k] = std::cos(value_[k]);
@@ -146,10 +196,28 @@ class PoseTerms {
  public:
   PoseTerms() = default;
   PoseTerms(const ChainKernel& kernel, const std::vector<Eigen::VectorXd>& configurations)
-      : stride_(2 * kernel.jointLinks()),
+      : stride_(2 * kernel.jointLinks() + kernel.termCount()),
         terms_(static_cast<size_t>(stride_) * configurations.size()) {
+    if (kernel.jointErrorModel() != nullptr) {
+      configurations_ = configurations;
+      update(kernel, Eigen::VectorXd());
+      return;
+    }
     for (size_t i = 0; i < configurations.size(); ++i) {
       fill(kernel, configurations[i], &terms_[i * static_cast<size_t>(stride_)]);
+    }
+  }
+
+  /// With joint errors: the terms of every pose at the parameter errors `error` (empty: zero),
+  /// the joints at q + delta_q(q) and each coefficient's basis value. Nothing to do otherwise.
+  void update(const ChainKernel& kernel, const Eigen::VectorXd& error) {
+    const KinematicModel* model = kernel.jointErrorModel();
+    if (model == nullptr) return;
+    for (size_t i = 0; i < configurations_.size(); ++i) {
+      double* out = &terms_[i * static_cast<size_t>(stride_)];
+      fill(kernel, effectiveJointValues(*model, configurations_[i], error), out);
+      const Eigen::VectorXd b = scaledJointErrorBasis(*model, configurations_[i], error);
+      for (Eigen::Index k = 0; k < b.size(); ++k) out[2 * kernel.jointLinks() + k] = b[k];
     }
   }
 
@@ -176,6 +244,7 @@ class PoseTerms {
  private:
   int stride_ = 0;
   std::vector<double> terms_;
+  std::vector<Eigen::VectorXd> configurations_;  ///< kept only with joint errors
 };
 
 /// cos and sin of a + b from those of a (c0, s0) and b (cq, sq). Every evaluation of a joint
@@ -188,6 +257,7 @@ inline void addAngles(double c0, double s0, double cq, double sq, double* c, dou
 /// Applies transform `k` of the chain to `frame`, with the pose's joint terms.
 inline void applyLink(const ChainLink& link, size_t k, const ChainConstants& constants,
                       const double* pose_terms, Frame& frame) {
+  if (link.term >= 0) return;  // a joint error coefficient: the identity
   if (link.rotation) {
     double c = constants.cosine(k);
     double s = constants.sine(k);
@@ -224,6 +294,33 @@ inline Eigen::Vector3d chainPosition(const ChainKernel& kernel, const ChainConst
   return frame.o;
 }
 
+/// The columns of the free joint error coefficients: basis value times joint sign times the
+/// column of the joint's transform, from the axis and origin kept at that transform.
+template <bool orientation>
+inline void jointErrorColumns(const ChainKernel& kernel, const double* pose_terms,
+                              const Frame& frame, const double* term_keeps, double* J,
+                              Eigen::Index row_stride, Eigen::Index column_stride) {
+  const std::vector<ChainLink>& links = kernel.links();
+  for (const ChainLink& link : links) {
+    if (link.term < 0 || link.free_column < 0) continue;
+    const ChainLink& through = links[static_cast<size_t>(link.term_joint_link)];
+    const double* keep = term_keeps + 6 * through.term_keep;
+    const double factor = link.joint_sign * pose_terms[2 * kernel.jointLinks() + link.term];
+    double* column = J + link.free_column * column_stride;
+    if (through.rotation) {
+      leverColumn(keep, keep + 3, frame.o, column, row_stride);
+      for (int r = 0; r < 3; ++r) column[r * row_stride] *= factor;
+    } else {
+      for (int r = 0; r < 3; ++r) column[r * row_stride] = factor * keep[r];
+    }
+    if constexpr (orientation) {
+      for (int r = 0; r < 3; ++r) {
+        column[(3 + r) * row_stride] = through.rotation ? factor * keep[r] : 0.0;
+      }
+    }
+  }
+}
+
 /// World frame of `target` (-1: the TCP) and the position rows (and, when `orientation`, the
 /// three orientation rows after them) of the free-parameter Jacobian: entry (r, c) is written to
 /// J[r * row_stride + c * column_stride]. Columns of transforms not on the path are zero.
@@ -237,9 +334,18 @@ inline Frame chainFrameAndJacobian(const ChainKernel& kernel, const ChainConstan
   Frame frame;
   const std::vector<ChainLink>& links = kernel.links();
   int rotations = 0;
+  double* term_keeps = scratch + 6 * kernel.freeRotations();
   for (size_t k = 0; k < links.size(); ++k) {
     const ChainLink& link = links[k];
     const bool on_path = link.target < 0 || link.target == target;
+    if (link.term >= 0) continue;  // the identity; its column is filled at the end
+    if (link.term_keep >= 0) {
+      double* keep = term_keeps + 6 * link.term_keep;
+      for (int r = 0; r < 3; ++r) {
+        keep[r] = frame.R(r, link.axis);
+        keep[3 + r] = frame.o[r];
+      }
+    }
     if (link.free_column >= 0) {
       double* column = J + link.free_column * column_stride;
       if (!on_path) {
@@ -269,11 +375,15 @@ inline Frame chainFrameAndJacobian(const ChainKernel& kernel, const ChainConstan
   }
   rotations = 0;
   for (const ChainLink& link : links) {
-    if (link.free_column < 0 || !link.rotation) continue;
+    if (link.free_column < 0 || !link.rotation || link.term >= 0) continue;
     if (link.target >= 0 && link.target != target) continue;
     const double* keep = scratch + 6 * rotations++;
     double* column = J + link.free_column * column_stride;
     leverColumn(keep, keep + 3, frame.o, column, row_stride);
+  }
+  if (kernel.termCount() > 0) {
+    jointErrorColumns<orientation>(kernel, pose_terms, frame, term_keeps, J, row_stride,
+                                   column_stride);
   }
   return frame;
 }

@@ -80,13 +80,37 @@ IdentifiabilityResult cutPath(const IdentifiabilityResult& path, const Candidate
   return out;
 }
 
+// The joint error families with a coefficient among `candidates`, in the model's order.
+std::vector<JointErrorFamily> familiesAmong(const KinematicModel& model,
+                                            const std::vector<int>& candidates) {
+  std::vector<JointErrorFamily> out;
+  for (JointErrorFamily family : jointErrorFamilies(model)) {
+    for (int k : jointErrorParameters(model, family)) {
+      if (std::find(candidates.begin(), candidates.end(), k) != candidates.end()) {
+        out.push_back(family);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 // Cross-validated choice of the set, then the chosen set solved from the start.
 CalibrationRun runSelection(const KinematicModel& model, const MeasurementSet& data,
                             const std::vector<int>& candidates,
                             const CalibrationRunOptions& options, const Eigen::VectorXd& start) {
   const ModelSelectionOptions selection_options = selectionOptions(model, options);
   CalibrationRun run;
-  run.selection = selectModel(model, data, candidates, selection_options, start);
+  if (options.choose_joint_error_families && !familiesAmong(model, candidates).empty()) {
+    JointErrorSelection chosen = selectJointErrorFamilies(
+        model, data, candidates, selection_options, start, options.family_standard_errors);
+    run.selection = std::move(chosen.selection);
+    run.joint_error_families = chosen.kept;
+    run.family_trials = std::move(chosen.trials);
+  } else {
+    run.selection = selectModel(model, data, candidates, selection_options, start);
+    run.joint_error_families = familiesAmong(model, candidates);
+  }
   const ModelSelection& s = *run.selection;
   if (!s.ok) {
     run.analysis = s.path;
@@ -230,6 +254,9 @@ bool parseParameterSelection(const std::string& text, ParameterSelection* out) {
 void CalibrationRunOptions::validate() const {
   analysis.validate();
   solver.validate();
+  if (!(family_standard_errors >= 0.0 && std::isfinite(family_standard_errors))) {
+    throw InputError("the standard errors a joint error family must gain by must be >= 0");
+  }
   if (!(redundancy_condition > 1.0)) {
     throw InputError("the redundancy condition number must be above 1");
   }
@@ -249,10 +276,11 @@ CalibrationRun runCalibration(const KinematicModel& model, const MeasurementSet&
   if (options.selection == ParameterSelection::kCrossValidation) {
     return runSelection(model, data, candidates, options, start);
   }
-  if (options.selection == ParameterSelection::kPrior) {
-    return runPrior(model, data, candidates, options, start);
-  }
-  return runPaperRule(model, data, candidates, options, start);
+  CalibrationRun run = options.selection == ParameterSelection::kPrior
+                           ? runPrior(model, data, candidates, options, start)
+                           : runPaperRule(model, data, candidates, options, start);
+  run.joint_error_families = familiesAmong(model, candidates);
+  return run;
 }
 
 }  // namespace kincal

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 
 #include "kincal/identify/identifiability.hpp"
 #include "kincal/input_error.hpp"
@@ -44,6 +45,7 @@ CalibrationRunOptions runOptionsOf(const CalibrationWorkflowOptions& o) {
   run_options.selection = o.selection;
   // The Ceres comparator solves plain least squares: with it, cv chooses among the prefixes.
   run_options.prior_candidates = o.solver == SolverChoice::kKincal;
+  run_options.choose_joint_error_families = o.joint_errors.mode == JointErrorSetting::Mode::kAuto;
   return run_options;
 }
 
@@ -198,7 +200,50 @@ class Workflow {
   }
 
   /// The parameters the analysis may keep: free/fix, or exactly `only` and the frames.
+  /// The joint error terms of the families asked for, added to the model as candidates.
+  void addJointErrorTerms() {
+    std::vector<JointErrorFamily> families = o().joint_errors.familiesFor(o().selection);
+    const std::vector<JointErrorFamily> present = jointErrorFamilies(r_.model);
+    families.erase(std::remove_if(families.begin(), families.end(),
+                                  [&](JointErrorFamily f) {
+                                    return std::find(present.begin(), present.end(), f) !=
+                                           present.end();
+                                  }),
+                   families.end());
+    if (o().joint_errors.mode == JointErrorSetting::Mode::kAuto &&
+        o().selection != ParameterSelection::kCrossValidation) {
+      r_.log.note(fmt::format("joint errors: none ({} auto chooses them with {} cv only)\n",
+                              name(o(), "joint-errors"), name(o(), "select")));
+    }
+    if (families.empty()) return;
+    JointErrorRequest request = o().joint_errors.request;
+    request.families = families;
+    const size_t before = r_.model.joint_errors.terms.size();
+    r_.model = withJointErrorTerms(r_.model, request, configurations(r_.data));
+    r_.log.note(jointErrorTermsText(r_.model, before));
+  }
+
+  static std::string jointErrorTermsText(const KinematicModel& model, size_t first) {
+    std::string text = "joint errors: candidate terms";
+    for (JointErrorFamily family : jointErrorFamilies(model)) {
+      std::map<int, int> per_joint;
+      for (size_t k = first; k < model.joint_errors.terms.size(); ++k) {
+        const JointErrorTerm& term = model.joint_errors.terms[k];
+        if (term.family == family) ++per_joint[term.joint];
+      }
+      if (per_joint.empty()) continue;
+      std::string joints;
+      for (const auto& [joint, count] : per_joint) {
+        joints += fmt::format("{}{} {}", joints.empty() ? "" : ", ",
+                              model.joints[static_cast<size_t>(joint)].name, count);
+      }
+      text += fmt::format("; {} ({})", jointErrorFamilyName(family), joints);
+    }
+    return text + "\n";
+  }
+
   void chooseCandidates() {
+    addJointErrorTerms();
     r_.start_quality = assessFitQuality(r_.model, start(), r_.data);
     if (r_.start_quality.poor) {
       r_.log.note(fmt::format("at the start{}: {}; the solver may still find the rest\n",
@@ -239,9 +284,14 @@ class Workflow {
       run.result.error = start();
       return run;
     }
-    const CalibrationRunOptions run_options = runOptionsOf(o());
+    CalibrationRunOptions run_options = runOptionsOf(o());
+    if (r_.model_all_joint_errors) run_options.choose_joint_error_families = false;
     if (o().selection == ParameterSelection::kCrossValidation) {
       run = runCalibration(r_.model, data, r_.candidates, run_options, start());
+      if (keepChosenFamilies(run)) {
+        run_options.choose_joint_error_families = false;
+        run = runCalibration(r_.model, data, r_.candidates, run_options, start());
+      }
       if (o().solver != SolverChoice::kKincal && run.selection && run.selection->ok) {
         run.result = solveWith(o(), r_.model, data, run.analysis.identifiable);
       }
@@ -253,6 +303,49 @@ class Workflow {
     }
     warnOfFewEquations(data, run);
     return run;
+  }
+
+  /// After the data chose the joint error families: the model keeps those alone (true when
+  /// that removed some, and the set is to be solved again), the whole model kept for the
+  /// nested cross-validation. The choice is made once; later solves keep it.
+  bool keepChosenFamilies(CalibrationRun& run) {
+    if (run.family_trials.empty()) return false;
+    r_.log.note(familyTrialsText(run.family_trials));
+    r_.model_all_joint_errors = r_.model;
+    r_.candidates_all_joint_errors = r_.candidates;
+    r_.family_trials = run.family_trials;
+    if (run.joint_error_families.size() == jointErrorFamilies(r_.model).size()) return false;
+    std::vector<JointErrorFamily> drop;
+    for (JointErrorFamily family : jointErrorFamilies(r_.model)) {
+      if (std::find(run.joint_error_families.begin(), run.joint_error_families.end(), family) ==
+          run.joint_error_families.end()) {
+        drop.push_back(family);
+      }
+    }
+    r_.model = withoutJointErrorFamilies(r_.model, drop);
+    std::vector<int> kept;
+    for (int k : r_.candidates) {
+      if (k < parameterCount(r_.model)) kept.push_back(k);
+    }
+    // The geometry's indices are unchanged; the kept families' coefficients are found again.
+    r_.candidates = candidateParameters(r_.model, o().free, o().fix, name(o(), "free"),
+                                        name(o(), "fix"));
+    if (!o().only.empty()) r_.candidates = geometryOf(kept);
+    return true;
+  }
+
+  std::vector<int> geometryOf(const std::vector<int>& candidates) const {
+    std::vector<int> out;
+    for (int k : candidates) {
+      if (!r_.model.chain[static_cast<size_t>(k)].isJointErrorTerm()) out.push_back(k);
+    }
+    return out;
+  }
+
+  static std::string familyTrialsText(const std::vector<FamilyTrial>& trials) {
+    JointErrorSelection selection;
+    selection.trials = trials;
+    return selection.text();
   }
 
   void warnOfFewEquations(const MeasurementSet& data, const CalibrationRun& run) {
@@ -539,8 +632,13 @@ class Workflow {
   /// every fold (nested).
   void crossValidateRun(const std::optional<CrossValidationOptions>& cv_options) {
     if (!cv_options || o().solver != SolverChoice::kKincal) return;
-    const FitFunction calibrated_fit =
-        makeCalibrationRunFit(r_.model, r_.candidates, runOptionsOf(o()), start());
+    // With the joint error families chosen by the data, every fold chooses them again from all.
+    const bool all = r_.model_all_joint_errors.has_value();
+    const KinematicModel& fold_model = all ? *r_.model_all_joint_errors : r_.model;
+    const std::vector<int>& fold_candidates = all ? r_.candidates_all_joint_errors : r_.candidates;
+    const FitFunction calibrated_fit = makeCalibrationRunFit(
+        fold_model, fold_candidates, runOptionsOf(o()),
+        Eigen::VectorXd::Zero(parameterCount(fold_model)));
     FittedModel nominal;
     nominal.ok = true;
     nominal.model = r_.model;
@@ -628,6 +726,19 @@ std::optional<CrossValidationOptions> CrossValidationRequest::resolve(int config
   cv.scheme = CrossValidationScheme::kKFold;
   cv.folds = 5;
   return cv;
+}
+
+std::vector<JointErrorFamily> JointErrorSetting::familiesFor(ParameterSelection selection) const {
+  switch (mode) {
+    case Mode::kNone:
+      return {};
+    case Mode::kGiven:
+      return families;
+    case Mode::kAuto:
+      break;
+  }
+  if (selection != ParameterSelection::kCrossValidation) return {};
+  return {JointErrorFamily::kGravityRegressor, JointErrorFamily::kHarmonic};
 }
 
 void CalibrationWorkflowOptions::validate() const {

@@ -52,6 +52,7 @@ class ChainPoint : public ceres::EvaluationCallback {
   void update() {
     for (size_t c = 0; c < parameters_.size(); ++c) error_[parameters_[c]] = x_[c];
     constants_.set(kernel_, error_);
+    terms_.update(kernel_, error_);
   }
 
  private:
@@ -124,8 +125,8 @@ class PoseResidual : public ceres::CostFunction {
       double stack_scratch[6 * kOnStack];
       std::vector<double> heap_scratch;
       double* scratch = stack_scratch;
-      if (kernel.freeRotations() > kOnStack) {
-        heap_scratch.resize(6 * static_cast<size_t>(kernel.freeRotations()));
+      if (kernel.scratchSize() > 6 * kOnStack) {
+        heap_scratch.resize(kernel.scratchSize());
         scratch = heap_scratch.data();
       }
       p = detail::chainPositionAndJacobian(kernel, point_.constants(), point_.terms(pose_),

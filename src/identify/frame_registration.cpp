@@ -8,6 +8,7 @@
 #include "kincal/model/elementary_transform.hpp"
 #include "kincal/model/forward_kinematics.hpp"
 #include "kincal/input_error.hpp"
+#include "kincal/model/joint_errors.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/model/orientation.hpp"
 
@@ -452,10 +453,11 @@ FrameEstimate estimateWorldAndTool(const KinematicModel& model, const Measuremen
   std::vector<Eigen::Vector3d> p_measured(static_cast<size_t>(m));
   for (int i = 0; i < m; ++i) {
     const Measurement& meas = data.measurements[static_cast<size_t>(i)];
+    const Eigen::VectorXd q_actual = effectiveJointValues(model, meas.q);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (int k = kBaseRowSize; k < toolRowStart(model); ++k) {
       const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
-      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, meas.q, 0.0));
+      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, q_actual, 0.0));
     }
     R_flange[static_cast<size_t>(i)] = T.linear();
     p_flange[static_cast<size_t>(i)] = T.translation();
@@ -556,10 +558,11 @@ Eigen::Matrix3d estimateToolRotation(const KinematicModel& model, const Measurem
   int count = 0;
   for (const Measurement& m : data.measurements) {
     if (!m.has_orientation) continue;
+    const Eigen::VectorXd q_actual = effectiveJointValues(model, m.q);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (int k = 0; k < tool; ++k) {
       const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
-      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, m.q, 0.0));
+      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, q_actual, 0.0));
     }
     sum += T.linear().transpose() * m.R_world_tcp;
     ++count;
@@ -624,11 +627,12 @@ void flangePoses(const KinematicModel& model, const MeasurementSet& data,
                  std::vector<Eigen::Matrix3d>* R_flange, std::vector<Eigen::Vector3d>* p_flange) {
   const int tool = toolRowStart(model);
   for (const Measurement& meas : data.measurements) {
+    const Eigen::VectorXd q_actual = effectiveJointValues(model, meas.q);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (int k = kBaseRowSize; k < tool; ++k) {
       const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
       if (t.target >= 0) continue;
-      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, meas.q, 0.0));
+      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, q_actual, 0.0));
     }
     R_flange->push_back(T.linear());
     p_flange->push_back(T.translation());
@@ -813,10 +817,11 @@ std::vector<Eigen::Matrix3d> flangeOrientations(const KinematicModel& model,
   std::vector<Eigen::Matrix3d> out;
   for (const Measurement& m : data.measurements) {
     if (!m.has_orientation) continue;
+    const Eigen::VectorXd q_actual = effectiveJointValues(model, m.q);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (int k = 0; k < tool; ++k) {
       const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
-      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, m.q, 0.0));
+      T = T * elementaryTransform(t.motion, t.axis, transformValue(t, q_actual, 0.0));
     }
     out.push_back(T.linear());
   }

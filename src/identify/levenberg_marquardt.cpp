@@ -38,10 +38,13 @@ class NormalEquations {
         block_poses_(std::min(kBlockPoses, std::max(data.size(), 1))),
         J_block_(max_rows_ * block_poses_, p_),
         b_block_(max_rows_ * block_poses_),
-        scratch_(static_cast<size_t>(6 * std::max(kernel_.freeRotations(), 1))) {}
+        scratch_(kernel_.scratchSize()) {}
 
   /// Sets the parameter errors (size parameterCount) at which to evaluate.
-  void setError(const Eigen::VectorXd& error) { constants_.set(kernel_, error); }
+  void setError(const Eigen::VectorXd& error) {
+    constants_.set(kernel_, error);
+    terms_.update(kernel_, error);
+  }
 
   /// J^T W J (lower triangle) and J^T W b of the unscaled free-parameter Jacobian at the
   /// current errors, the norm of each measurement's position error (mm) in `norms` and its

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "io/detail/chain_rows.hpp"
+#include "kincal/model/joint_errors.hpp"
 #include "io/detail/decimal_text.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/atomic_file.hpp"
@@ -302,7 +303,9 @@ class ModelParser {
            fmt::format("kincal_model version '{}' is not supported; expected 1",
                        version->value.IsScalar() ? version->value.Scalar() : std::string("?")));
     }
-    checkKeys(top, {"kincal_model", "name", "description", "units", "joints", "chain", "fixed"},
+    checkKeys(top,
+              {"kincal_model", "name", "description", "units", "joints", "chain", "joint_errors",
+               "fixed"},
               "the model");
 
     const Entry* name = findEntry(top, "name");
@@ -335,6 +338,9 @@ class ModelParser {
       fail(root, "missing key 'chain'; expected the list of rows from the world frame to the TCP");
     }
     parseChain(chain->value);
+    if (const Entry* joint_errors = findEntry(top, "joint_errors")) {
+      parseJointErrors(joint_errors->value);
+    }
 
     if (const Entry* fixed = findEntry(top, "fixed")) parseFixed(fixed->value);
 
@@ -706,6 +712,193 @@ class ModelParser {
     }
   }
 
+  // --- Pose-dependent joint errors (joint_errors.hpp) ---
+
+  void parseJointErrors(const YAML::Node& node) {
+    const std::string where = "joint_errors";
+    const std::vector<Entry> entries =
+        mapEntries(node, where, "{gravity: [0, 0, -9.80665], terms: [...]}");
+    checkKeys(entries, {"gravity", "masses", "terms"}, where);
+    JointErrorModel& je = model_.joint_errors;
+    if (const Entry* gravity = findEntry(entries, "gravity")) {
+      je.gravity_base_m_s2 = vector3(gravity->value, "joint_errors gravity (m/s^2)", 1.0);
+    }
+    if (const Entry* masses = findEntry(entries, "masses")) parseMasses(masses->value);
+    const Entry* terms = findEntry(entries, "terms");
+    if (terms == nullptr && !je.masses.empty()) return;  // masses alone, for known-masses terms
+    if (terms == nullptr || !terms->value.IsSequence() || terms->value.size() == 0) {
+      fail(node, "joint_errors: expected terms: [{name: j2.h1s, joint: j2, family: harmonic, "
+                 "order: 1, function: sin, scale: 1, value: 0}, ...]");
+    }
+    std::vector<ElementaryTransform> coefficients;
+    for (const YAML::Node& item : terms->value) {
+      context_line_ = lineOf(item);
+      coefficients.push_back(parseTerm(item));
+    }
+    ChainRow row{"joint_errors", RowConvention::kElementary, parameterCount(model_), 0};
+    for (ElementaryTransform& t : coefficients) {
+      const std::string family =
+          jointErrorFamilyName(je.terms[static_cast<size_t>(t.term)].family);
+      if (row.count == 0 || row.name != "joint_errors." + family) {
+        if (row.count > 0) model_.rows.push_back(row);
+        row = ChainRow{"joint_errors." + family, RowConvention::kElementary,
+                       parameterCount(model_), 0};
+      }
+      model_.chain.push_back(t);
+      ++row.count;
+    }
+    model_.rows.push_back(row);
+    try {
+      validateJointErrors(model_);
+    } catch (const InputError& e) {
+      fail(node, e.what());
+    }
+  }
+
+  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& what,
+                          double per_unit) const {
+    if (!node.IsSequence() || node.size() != 3) fail(node, what + ": expected [x, y, z]");
+    Eigen::Vector3d v;
+    for (int a = 0; a < 3; ++a) v[a] = per_unit * number(node[a], what, "a number");
+    return v;
+  }
+
+  void parseMasses(const YAML::Node& node) {
+    if (!node.IsSequence()) {
+      fail(node, "joint_errors masses: expected [{link: l3, after: j3.alpha, mass: 2.5, com: "
+                 "[0, 10, 50]}, ...]");
+    }
+    for (const YAML::Node& item : node) {
+      context_line_ = lineOf(item);
+      const std::vector<Entry> entries =
+          mapEntries(item, "joint_errors mass", "{link: l3, after: j3.alpha, mass: 2.5, com: [0, "
+                                                "10, 50]}");
+      checkKeys(entries, {"link", "after", "mass", "com"}, "joint_errors mass");
+      LinkMass m;
+      const Entry* link = findEntry(entries, "link");
+      m.link = link != nullptr ? text(link->value, "joint_errors mass link") : "";
+      const Entry* after = findEntry(entries, "after");
+      const Entry* mass = findEntry(entries, "mass");
+      if (after == nullptr || mass == nullptr) {
+        fail(item, "joint_errors mass: expected after: PARAMETER (the transform the body is "
+                   "fixed after) and mass: KG");
+      }
+      const std::string name = text(after->value, "joint_errors mass after");
+      m.frame = findParameter(model_, name);
+      if (m.frame < 0) {
+        fail(after->value, fmt::format("joint_errors mass: unknown parameter '{}'", name));
+      }
+      m.mass_kg = number(mass->value, "joint_errors mass", "a mass in kg");
+      if (!(m.mass_kg >= 0.0)) fail(mass->value, "joint_errors mass: expected a mass >= 0 kg");
+      if (const Entry* com = findEntry(entries, "com")) {
+        m.com_mm = vector3(com->value, "joint_errors mass com", millimetresPer(length_unit_));
+      }
+      model_.joint_errors.masses.push_back(m);
+    }
+  }
+
+  /// One term: the basis function in model_.joint_errors, its coefficient returned.
+  ElementaryTransform parseTerm(const YAML::Node& item) {
+    const std::vector<Entry> entries = mapEntries(
+        item, "joint error term",
+        "{name: j2.h1s, joint: j2, family: harmonic, order: 1, function: sin, scale: 1, value: 0}");
+    const Entry* name = findEntry(entries, "name");
+    if (name == nullptr) fail(item, "a joint error term has no name; expected name: NAME");
+    JointErrorTerm term;
+    term.name = text(name->value, "joint error term name");
+    const std::string where = "joint error term '" + term.name + "'";
+    checkKeys(entries,
+              {"name", "joint", "family", "order", "function", "body", "moment", "scale", "value",
+               "prior_sigma", "fixed"},
+              where);
+    term.joint = jointOf(entries, item, where);
+    const Motion motion = model_.joints[static_cast<size_t>(term.joint)].type ==
+                                  JointType::kRevolute
+                              ? Motion::kRotation
+                              : Motion::kTranslation;
+    parseFamily(entries, item, where, &term);
+    if (const Entry* scale = findEntry(entries, "scale")) {
+      term.scale = number(scale->value, where + " scale", "a positive number");
+    }
+    ElementaryTransform t;
+    t.motion = motion;
+    for (const ElementaryTransform& joint_transform : model_.chain) {
+      if (joint_transform.joint == term.joint) t.axis = joint_transform.axis;
+    }
+    t.parameter_name = term.name;
+    t.term = static_cast<int>(model_.joint_errors.terms.size());
+    if (const Entry* value = findEntry(entries, "value")) {
+      t.nominal = motionValue(motion, value->value, where + " value");
+    }
+    if (const Entry* prior = findEntry(entries, "prior_sigma")) {
+      t.prior_sigma = priorSigma(motion, prior->value, where + " prior_sigma");
+    }
+    if (const Entry* fixed = findEntry(entries, "fixed")) {
+      t.identify = !boolean(fixed->value, where + " fixed");
+    }
+    if (findParameter(model_, term.name) >= 0) {
+      fail(name->value, where + ": the name is a parameter of the chain already");
+    }
+    model_.joint_errors.terms.push_back(term);
+    return t;
+  }
+
+  int jointOf(const std::vector<Entry>& entries, const YAML::Node& item,
+              const std::string& where) const {
+    const Entry* joint = findEntry(entries, "joint");
+    if (joint == nullptr) fail(item, where + " has no joint; expected joint: NAME");
+    const std::string joint_name = text(joint->value, where + " joint");
+    const auto known = joint_index_.find(joint_name);
+    if (known == joint_index_.end()) {
+      fail(joint->value, fmt::format("{}: unknown joint '{}'", where, joint_name));
+    }
+    return known->second;
+  }
+
+  void parseFamily(const std::vector<Entry>& entries, const YAML::Node& item,
+                   const std::string& where, JointErrorTerm* term) const {
+    const Entry* family = findEntry(entries, "family");
+    const std::string name = family != nullptr && family->value.IsScalar()
+                                 ? family->value.Scalar()
+                                 : std::string();
+    if (name == "harmonic") {
+      term->family = JointErrorFamily::kHarmonic;
+      if (const Entry* order = findEntry(entries, "order")) {
+        term->order = static_cast<int>(number(order->value, where + " order", "an integer >= 1"));
+      }
+      const Entry* function = findEntry(entries, "function");
+      const std::string f = function != nullptr && function->value.IsScalar()
+                                ? function->value.Scalar()
+                                : std::string();
+      if (f != "sin" && f != "cos") fail(item, where + ": expected function: sin or cos");
+      term->sine = f == "sin";
+    } else if (name == "gravity") {
+      term->family = JointErrorFamily::kGravityRegressor;
+      const Entry* body = findEntry(entries, "body");
+      const Entry* moment = findEntry(entries, "moment");
+      if (body == nullptr || moment == nullptr) {
+        fail(item, where + ": expected body: JOINT (the body after that joint) and moment: m, "
+                           "mcx, mcy or mcz");
+      }
+      const int body_joint = jointOf({{"joint", body->key_node, body->value}}, item, where);
+      for (size_t k = 0; k < model_.chain.size(); ++k) {
+        if (model_.chain[k].joint == body_joint) term->link = static_cast<int>(k);
+      }
+      static const std::vector<std::string> kMoments = {"m", "mcx", "mcy", "mcz"};
+      const std::string m = moment->value.IsScalar() ? moment->value.Scalar() : std::string();
+      const auto it = std::find(kMoments.begin(), kMoments.end(), m);
+      if (it == kMoments.end()) fail(moment->value, where + ": moment: expected m, mcx, mcy or mcz");
+      term->moment = static_cast<int>(it - kMoments.begin());
+    } else if (name == "known-masses") {
+      term->family = JointErrorFamily::kGravityKnownMasses;
+    } else {
+      fail(family != nullptr ? family->value : item,
+           fmt::format("{}: family '{}' is not a joint error family; expected harmonic, gravity "
+                       "or known-masses",
+                       where, name));
+    }
+  }
+
   void parseFixed(const YAML::Node& node) {
     if (node.IsNull()) return;
     if (!node.IsSequence()) fail(node, "fixed: expected a list of parameter names, e.g. [base.rz]");
@@ -828,6 +1021,55 @@ void writeElementaryRow(const KinematicModel& model, const ChainRow& row, std::s
   }
 }
 
+std::string vectorText(const Eigen::Vector3d& v) {
+  return fmt::format("[{}, {}, {}]", detail::formatDecimal(v[0]), detail::formatDecimal(v[1]),
+                     detail::formatDecimal(v[2]));
+}
+
+std::string termText(const KinematicModel& model, const ElementaryTransform& t) {
+  static const char* const kMoments[] = {"m", "mcx", "mcy", "mcz"};
+  const JointErrorTerm& term = model.joint_errors.terms[static_cast<size_t>(t.term)];
+  std::string item = fmt::format("name: {}, joint: {}, family: {}", yamlText(term.name),
+                                 yamlText(model.joints[static_cast<size_t>(term.joint)].name),
+                                 jointErrorFamilyName(term.family));
+  if (term.family == JointErrorFamily::kHarmonic) {
+    item += fmt::format(", order: {}, function: {}", term.order, term.sine ? "sin" : "cos");
+  } else if (term.family == JointErrorFamily::kGravityRegressor) {
+    const int body = model.chain[static_cast<size_t>(term.link)].joint;
+    item += fmt::format(", body: {}, moment: {}",
+                        yamlText(model.joints[static_cast<size_t>(body)].name),
+                        kMoments[term.moment]);
+  }
+  item += ", scale: " + detail::formatDecimal(term.scale);
+  item += ", value: " + valueText(t.motion, t.nominal);
+  if (t.prior_sigma > 0.0) item += ", prior_sigma: " + valueText(t.motion, t.prior_sigma);
+  if (!t.identify) item += ", fixed: true";
+  return item;
+}
+
+/// The joint_errors section: gravity (m/s^2, base frame), the known masses, and each term with
+/// its coefficient (value) in the file's units, deg or mm.
+void writeJointErrors(const KinematicModel& model, std::string* out) {
+  const JointErrorModel& je = model.joint_errors;
+  *out += "joint_errors:  # q_j + sum of value * b(q) / scale over the joint's terms\n";
+  *out += "  gravity: " + vectorText(je.gravity_base_m_s2) + "  # m/s^2, robot base frame\n";
+  if (!je.masses.empty()) {
+    *out += "  masses:  # kg; com in mm, in the frame after the transform named by after\n";
+    for (const LinkMass& m : je.masses) {
+      if (m.frame < 0) continue;  // fixed to the world: it loads no joint
+      *out += fmt::format(
+          "    - {{link: {}, after: {}, mass: {}, com: {}}}\n", yamlText(m.link),
+          yamlText(model.chain[static_cast<size_t>(std::max(m.frame, 0))].parameter_name),
+          detail::formatDecimal(m.mass_kg), vectorText(m.com_mm));
+    }
+  }
+  if (je.terms.empty()) return;
+  *out += "  terms:\n";
+  for (const ElementaryTransform& t : model.chain) {
+    if (t.isJointErrorTerm()) *out += "    - {" + termText(model, t) + "}\n";
+  }
+}
+
 }  // namespace
 
 KinematicModel parseModelYaml(const std::string& text, const std::string& source_name) {
@@ -858,15 +1100,17 @@ std::string modelToYaml(const KinematicModel& model) {
   }
   out += "chain:\n";
   for (const ChainRow& row : detail::chainRows(model)) {
+    if (model.chain[static_cast<size_t>(row.first)].isJointErrorTerm()) continue;
     if (row.convention != RowConvention::kElementary && detail::readsAsConvention(model, row)) {
       writeConventionRow(model, row, &out);
     } else {
       writeElementaryRow(model, row, &out);
     }
   }
+  if (hasJointErrors(model) || !model.joint_errors.masses.empty()) writeJointErrors(model, &out);
   std::vector<std::string> fixed;
   for (const ElementaryTransform& t : model.chain) {
-    if (!t.identify) fixed.push_back(yamlText(t.parameter_name));
+    if (!t.identify && !t.isJointErrorTerm()) fixed.push_back(yamlText(t.parameter_name));
   }
   if (!fixed.empty()) out += "fixed: [" + joinText(fixed) + "]\n";
   return out;

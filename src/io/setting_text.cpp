@@ -1,8 +1,12 @@
 // Calibration settings given as text: parsed once for the program and the Python module.
 #include "kincal/io/setting_text.hpp"
 
+#include <fmt/core.h>
+
 #include <cmath>
 #include <exception>
+#include <sstream>
+#include <algorithm>
 
 #include "kincal/input_error.hpp"
 
@@ -139,6 +143,92 @@ ConstraintCrossValidationRequest constraintCrossValidationSetting(const std::str
 
 ConstraintRule constraintRuleSetting(const std::string& text, const std::string& option) {
   return parseConstraintRule(text, option);
+}
+
+std::vector<double> numberListSetting(const std::string& text, const std::string& what) {
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string field;
+  while (std::getline(in, field, ',')) {
+    size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(field, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || field.find_first_not_of(" \t", used) != std::string::npos ||
+        !std::isfinite(value)) {
+      throw InputError(fmt::format("{}: '{}' is not a number", what, field));
+    }
+    values.push_back(value);
+  }
+  return values;
+}
+
+JointErrorSetting jointErrorsSetting(const std::string& text, const std::string& option) {
+  JointErrorSetting setting;
+  if (text == "auto") return setting;
+  if (text == "none") {
+    setting.mode = JointErrorSetting::Mode::kNone;
+    return setting;
+  }
+  setting.mode = JointErrorSetting::Mode::kGiven;
+  std::stringstream in(text);
+  std::string field;
+  while (std::getline(in, field, ',')) {
+    JointErrorFamily family = JointErrorFamily::kHarmonic;
+    if (field == "gravity") {
+      family = JointErrorFamily::kGravityRegressor;
+    } else if (field == "harmonics" || field == "harmonic") {
+      family = JointErrorFamily::kHarmonic;
+    } else if (field == "known-masses") {
+      family = JointErrorFamily::kGravityKnownMasses;
+    } else {
+      throw InputError(fmt::format("{} '{}': '{}' is not a joint error family; expected auto, "
+                                   "none, or a list of gravity, harmonics and known-masses",
+                                   option, text, field));
+    }
+    if (std::find(setting.families.begin(), setting.families.end(), family) !=
+        setting.families.end()) {
+      throw InputError(fmt::format("{} '{}': '{}' is given twice", option, text, field));
+    }
+    setting.families.push_back(family);
+  }
+  if (setting.families.empty()) {
+    throw InputError(fmt::format("{} is empty; expected auto, none, or a list of gravity, "
+                                 "harmonics and known-masses",
+                                 option));
+  }
+  return setting;
+}
+
+Eigen::Vector3d gravitySetting(const std::string& text, const std::string& option) {
+  const std::vector<double> v = numberListSetting(text, option);
+  if (v.size() != 3) {
+    throw InputError(fmt::format("{} '{}': expected x,y,z, the direction of gravity in the "
+                                 "robot's base frame (0,0,-1 for an arm standing upright)",
+                                 option, text));
+  }
+  const Eigen::Vector3d g(v[0], v[1], v[2]);
+  if (!(g.norm() > 0.0)) throw InputError(fmt::format("{} '{}': the direction is zero", option, text));
+  return kStandardGravity_m_s2 * g.normalized();
+}
+
+std::vector<int> harmonicOrdersSetting(const std::string& text, const std::string& option) {
+  std::vector<int> orders;
+  for (double v : numberListSetting(text, option)) {
+    if (v != std::floor(v) || v < 1.0 || v > 1000.0) {
+      throw InputError(fmt::format("{} '{}': {} is not an order; expected integers >= 1", option,
+                                   text, v));
+    }
+    const int n = static_cast<int>(v);
+    if (std::find(orders.begin(), orders.end(), n) != orders.end()) {
+      throw InputError(fmt::format("{} '{}': order {} is given twice", option, text, n));
+    }
+    orders.push_back(n);
+  }
+  return orders;
 }
 
 }  // namespace kincal

@@ -268,7 +268,9 @@ Eigen::Isometry3d transformOf(const KinematicModel& model, int first, int end) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int k = first; k < end; ++k) {
     const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
-    if (t.target < 0) T = T * elementaryTransform(t.motion, t.axis, t.nominal);
+    if (t.target < 0 && !t.isJointErrorTerm()) {
+      T = T * elementaryTransform(t.motion, t.axis, t.nominal);
+    }
   }
   return T;
 }

@@ -796,7 +796,9 @@ std::string modelToUrdf(const KinematicModel& model, const UrdfExportOptions& op
   // T(nominal + s q) = T(nominal) T(s q), the joint's own nominal value goes there too.
   std::vector<UrdfSegment> segments(1);
   for (const ElementaryTransform& t : model.chain) {
-    if (t.target >= 0) continue;  // the targets branch off the TCP link, below
+    // The targets branch off the TCP link, below; joint error coefficients have no place in a
+    // URDF (the identity in the chain).
+    if (t.target >= 0 || t.isJointErrorTerm()) continue;
     segments.back().origin =
         segments.back().origin * elementaryTransform(t.motion, t.axis, t.nominal);
     if (t.joint < 0) continue;

@@ -230,7 +230,9 @@ class UrdfPatcher {
     for (size_t k = static_cast<size_t>(last.first + last.count); k < calibrated_.chain.size();
          ++k) {
       const ElementaryTransform& t = calibrated_.chain[k];
-      if (t.target < 0) T = T * elementaryTransform(t.motion, t.axis, t.nominal);
+      if (t.target < 0 && !t.isJointErrorTerm()) {
+        T = T * elementaryTransform(t.motion, t.axis, t.nominal);
+      }
     }
     return T;
   }

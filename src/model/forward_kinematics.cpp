@@ -3,11 +3,13 @@
 #include <cmath>
 
 #include "detail/chain_kernel.hpp"
+#include "kincal/model/joint_errors.hpp"
 
 namespace kincal {
 
 double transformValue(const ElementaryTransform& transform, const Eigen::VectorXd& q,
                       double error) {
+  if (transform.isJointErrorTerm()) return 0.0;  // a coefficient: the identity in the chain
   double value = transform.nominal + error;
   if (transform.joint >= 0) value += transform.joint_sign * q[transform.joint];
   return value;
@@ -22,12 +24,13 @@ Eigen::Isometry3d forwardKinematics(const KinematicModel& model, const Eigen::Ve
                                     const Eigen::VectorXd& error, int target) {
   // The frame is carried as (R, o) and each elementary transform touches only the columns it
   // changes: a third of the work of multiplying 4x4 transforms.
+  const Eigen::VectorXd q_actual = effectiveJointValues(model, q, error);
   detail::Frame frame;
   for (size_t k = 0; k < model.chain.size(); ++k) {
     const ElementaryTransform& t = model.chain[k];
     if (!t.onPathTo(target)) continue;
     const double e = error.size() == 0 ? 0.0 : error[static_cast<Eigen::Index>(k)];
-    frame.apply(t, transformValue(t, q, e));
+    frame.apply(t, transformValue(t, q_actual, e));
   }
   Eigen::Isometry3d T_world_tcp = Eigen::Isometry3d::Identity();
   T_world_tcp.linear() = frame.R;

@@ -5,6 +5,7 @@
 
 #include "detail/chain_kernel.hpp"
 #include "kincal/model/forward_kinematics.hpp"
+#include "kincal/model/joint_errors.hpp"
 
 namespace kincal {
 namespace {
@@ -34,8 +35,11 @@ void constantTerms(const KinematicModel& model, const Eigen::VectorXd& error, do
                    double* s0) {
   for (size_t k = 0; k < model.chain.size(); ++k) {
     const ElementaryTransform& t = model.chain[k];
+    // A joint error coefficient is the identity in the chain (its column is set afterwards).
     const double value =
-        t.nominal + (error.size() == 0 ? 0.0 : error[static_cast<Eigen::Index>(k)]);
+        t.isJointErrorTerm()
+            ? 0.0
+            : t.nominal + (error.size() == 0 ? 0.0 : error[static_cast<Eigen::Index>(k)]);
     if (t.isRotation()) {
       c0[k] = std::cos(value);
       s0[k] = std::sin(value);
@@ -98,6 +102,41 @@ Eigen::Isometry3d jacobianFromTerms(const KinematicModel& model, const Eigen::Ve
   return T_world_tcp;
 }
 
+// The columns of the joint error coefficients: coefficient k turns (or shifts) its joint by
+// b_k(q) / s_k per unit, so its column is that times the joint's direction times the column of
+// the joint's own transform. The basis is held at its value: its small dependence on the
+// geometry through the gravity regressor is left out of the geometric columns.
+void jointErrorColumns(const KinematicModel& model, const Eigen::VectorXd& basis,
+                       Eigen::Ref<Eigen::MatrixXd> J_out) {
+  const std::vector<int> parameters = jointErrorParameters(model);
+  for (size_t k = 0; k < parameters.size(); ++k) {
+    const int joint = model.joint_errors.terms[k].joint;
+    for (size_t c = 0; c < model.chain.size(); ++c) {
+      const ElementaryTransform& t = model.chain[c];
+      if (t.joint != joint) continue;
+      J_out.col(parameters[k]) = (t.joint_sign * basis[static_cast<Eigen::Index>(k)]) *
+                                 J_out.col(static_cast<Eigen::Index>(c));
+      break;
+    }
+  }
+}
+
+// The Jacobian of one pose: the rigid chain at the joint values the joint errors give, then the
+// joint errors' columns.
+Eigen::Isometry3d poseJacobianFromTerms(const KinematicModel& model, const Eigen::VectorXd& q,
+                                        const Eigen::VectorXd& error, const double* c0,
+                                        const double* s0, Rows rows,
+                                        Eigen::Ref<Eigen::MatrixXd> J_out, double* origins,
+                                        int target) {
+  if (!hasJointErrors(model)) {
+    return jacobianFromTerms(model, q, c0, s0, rows, J_out, origins, target);
+  }
+  const Eigen::Isometry3d T = jacobianFromTerms(model, effectiveJointValues(model, q, error), c0,
+                                                s0, rows, J_out, origins, target);
+  jointErrorColumns(model, scaledJointErrorBasis(model, q, error), J_out);
+  return T;
+}
+
 }  // namespace
 
 Eigen::Isometry3d poseJacobian(const KinematicModel& model, const Eigen::VectorXd& q,
@@ -108,7 +147,7 @@ Eigen::Isometry3d poseJacobian(const KinematicModel& model, const Eigen::VectorX
   double* c0 = scratch.data();
   double* s0 = c0 + n;
   constantTerms(model, error, c0, s0);
-  return jacobianFromTerms(model, q, c0, s0, rows, J_out, s0 + n, target);
+  return poseJacobianFromTerms(model, q, error, c0, s0, rows, J_out, s0 + n, target);
 }
 
 Eigen::MatrixXd identificationJacobian(const KinematicModel& model,
@@ -124,8 +163,8 @@ Eigen::MatrixXd identificationJacobian(const KinematicModel& model,
   double* s0 = c0 + n;
   constantTerms(model, error, c0, s0);
   for (size_t i = 0; i < configurations.size(); ++i) {
-    jacobianFromTerms(model, configurations[i], c0, s0, rows,
-                      J.middleRows(r * static_cast<Eigen::Index>(i), r), s0 + n, -1);
+    poseJacobianFromTerms(model, configurations[i], error, c0, s0, rows,
+                          J.middleRows(r * static_cast<Eigen::Index>(i), r), s0 + n, -1);
   }
   return J;
 }

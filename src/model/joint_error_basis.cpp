@@ -28,13 +28,16 @@ std::vector<int> jointTransforms(const KinematicModel& model) {
   return index;
 }
 
-/// The world frame after every transform of the common chain at the nominal geometry.
-std::vector<detail::Frame> nominalFrames(const KinematicModel& model, const Eigen::VectorXd& q) {
+/// The world frame after every transform of the common chain at the rigid geometry nominal +
+/// `error` (empty: nominal), joint values `q` as read.
+std::vector<detail::Frame> rigidFrames(const KinematicModel& model, const Eigen::VectorXd& q,
+                                       const Eigen::VectorXd& error) {
   std::vector<detail::Frame> frames(model.chain.size());
   detail::Frame frame;
   for (size_t k = 0; k < model.chain.size(); ++k) {
     const ElementaryTransform& t = model.chain[k];
-    if (t.target < 0) frame.apply(t, transformValue(t, q, 0.0));
+    const double e = error.size() == 0 ? 0.0 : error[static_cast<Eigen::Index>(k)];
+    if (t.target < 0) frame.apply(t, transformValue(t, q, e));
     frames[k] = frame;
   }
   return frames;
@@ -190,8 +193,10 @@ std::vector<JointErrorTerm> regressorTermsOf(const KinematicModel& model,
   return terms;
 }
 
-Pose makePose(const KinematicModel& model, const Eigen::VectorXd& q, const GravityModel& gravity) {
-  return Pose{model, nominalFrames(model, q), jointTransforms(model), gravity.gravity_world_m_s2};
+Pose makePose(const KinematicModel& model, const Eigen::VectorXd& q, const GravityModel& gravity,
+              const Eigen::VectorXd& error = Eigen::VectorXd()) {
+  return Pose{model, rigidFrames(model, q, error), jointTransforms(model),
+              gravity.gravity_world_m_s2};
 }
 
 }  // namespace
@@ -287,12 +292,13 @@ void validateJointErrorTerms(const KinematicModel& model,
 
 Eigen::VectorXd jointErrorBasis(const KinematicModel& model,
                                 const std::vector<JointErrorTerm>& terms, const Eigen::VectorXd& q,
-                                const GravityModel& gravity, Eigen::MatrixXd* J_basis_q) {
+                                const GravityModel& gravity, Eigen::MatrixXd* J_basis_q,
+                                const Eigen::VectorXd& error) {
   const int n = jointCount(model);
   if (q.size() != n) {
     throw InputError(fmt::format("joint error basis: {} joint values for {} joints", q.size(), n));
   }
-  const Pose pose = makePose(model, q, gravity);
+  const Pose pose = makePose(model, q, gravity, error);
   Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(terms.size()));
   if (J_basis_q != nullptr) J_basis_q->setZero(static_cast<Eigen::Index>(terms.size()), n);
   bool need_masses = false;
@@ -302,7 +308,7 @@ Eigen::VectorXd jointErrorBasis(const KinematicModel& model,
   Eigen::VectorXd tau;
   std::vector<Eigen::Vector4d> moments;
   if (need_masses) {
-    tau = gravityJointTorques(model, gravity, q);
+    tau = gravityJointTorques(model, gravity, q, error);
     moments = bodyMoments(model, gravity, pose.frames);
   }
   Eigen::RowVectorXd grad;

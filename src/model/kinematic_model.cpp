@@ -4,6 +4,7 @@
 #include <set>
 
 #include "kincal/input_error.hpp"
+#include "kincal/model/joint_errors.hpp"
 
 namespace kincal {
 
@@ -98,6 +99,7 @@ void validateModel(const KinematicModel& model) {
                        std::to_string(t.target) + ", the model has " +
                        std::to_string(model.targets.size()) + " targets");
     }
+    if (t.isJointErrorTerm()) continue;  // a coefficient, not a frame of the chain
     if (t.target >= 0) {
       in_targets = true;
       if (t.joint >= 0) {
@@ -131,6 +133,7 @@ void validateModel(const KinematicModel& model) {
                        "' has its lower limit not below its upper limit");
     }
   }
+  validateJointErrors(model);
 }
 
 int findTarget(const KinematicModel& model, const std::string& name) {

@@ -39,7 +39,7 @@ double axisAngle(const KinematicModel& model, int from, int to) {
   Eigen::Matrix3d R_from_to = Eigen::Matrix3d::Identity();
   for (int i = from; i < to; ++i) {
     const ElementaryTransform& t = model.chain[static_cast<size_t>(i)];
-    if (t.isRotation()) R_from_to *= elementaryTransform(t.motion, t.axis, t.nominal).linear();
+    if (t.isRotation() && !t.isJointErrorTerm()) R_from_to *= elementaryTransform(t.motion, t.axis, t.nominal).linear();
   }
   const ElementaryTransform& a = model.chain[static_cast<size_t>(from)];
   const ElementaryTransform& b = model.chain[static_cast<size_t>(to)];

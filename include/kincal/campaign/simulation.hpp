@@ -34,6 +34,28 @@ struct ParameterErrorSpec {
 Eigen::VectorXd drawParameterErrors(const KinematicModel& model, const ParameterErrorSpec& spec,
                                     Random& rng);
 
+/// Pose-dependent joint errors of a simulated robot (joint_errors.hpp).
+struct SimulatedJointErrors {
+  /// Gravity deflection: each joint gives way by up to this much at the largest torque of
+  /// random link masses (a compliance per joint; rad, or mm for a prismatic joint).
+  double deflection_rad = 0.0;
+  /// Joint harmonics of orders 1 and 2: coefficients uniform in +-this (rad).
+  double harmonic_rad = 0.0;
+  /// Gravity in the robot's base frame (m/s^2).
+  Eigen::Vector3d gravity_base_m_s2 = Eigen::Vector3d(0.0, 0.0, -9.80665);
+
+  bool any() const { return deflection_rad > 0.0 || harmonic_rad > 0.0; }
+};
+
+/// `model` with the joint errors of `spec` as terms, their true coefficients appended to
+/// `true_error` (sized like the model's parameters before; the geometry's kept). Deflection: a
+/// mass of 2 to 30 kg on the body after each joint, its centre within 300 mm of the joint's
+/// frame, known-mass terms whose coefficients (the deflection at the largest torque) are
+/// deflection_rad times 0.5 to 1. Nothing is drawn when `spec` is empty.
+KinematicModel withSimulatedJointErrors(const KinematicModel& model,
+                                        const SimulatedJointErrors& spec, Random& rng,
+                                        Eigen::VectorXd* true_error);
+
 /// `count` joint configurations drawn uniformly within the joint limits (joints without limits:
 /// [-pi, pi] or [-1000, 1000] mm).
 std::vector<Eigen::VectorXd> randomConfigurations(const KinematicModel& model, int count,

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "kincal/identify/identifiability.hpp"
+#include "kincal/identify/joint_error_selection.hpp"
 #include "kincal/identify/levenberg_marquardt.hpp"
 #include "kincal/identify/model_selection.hpp"
 #include "kincal/identify/prior_widths.hpp"
@@ -64,6 +65,12 @@ struct CalibrationRunOptions {
   /// kCrossValidation: besides the prefixes of the path, the largest set fitted with the prior
   /// at 1, 2, 4, 8 and 16 times those widths is a candidate (model_selection.hpp).
   bool prior_candidates = true;
+  /// kCrossValidation, when the candidates hold joint error coefficients (joint_errors.hpp):
+  /// the data choose each family (joint_error_selection.hpp), kept only when it predicts
+  /// held-out configurations better by `family_standard_errors` paired standard errors; false:
+  /// every family among the candidates is kept, as the other rules do.
+  bool choose_joint_error_families = true;
+  double family_standard_errors = 1.0;
 
   void validate() const;
 };
@@ -77,6 +84,10 @@ struct CalibrationRun {
   /// kCrossValidation: the candidates, their scores and the choice. `analysis` is then the
   /// elimination path cut at the chosen set.
   std::optional<ModelSelection> selection;
+  /// The joint error families the result holds, and, when the data chose them, the trials
+  /// (geometry alone first).
+  std::vector<JointErrorFamily> joint_error_families;
+  std::vector<FamilyTrial> family_trials;
 };
 
 /// The settings of the selection that kCrossValidation runs with `options` on `model`: its

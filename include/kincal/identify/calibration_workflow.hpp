@@ -47,6 +47,7 @@
 #include "kincal/measure/fit_quality.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/measure/suspicious_measurements.hpp"
+#include "kincal/model/joint_errors.hpp"
 
 namespace kincal {
 
@@ -80,6 +81,22 @@ struct CrossValidationRequest {
   std::optional<CrossValidationOptions> resolve(int configurations) const;
 };
 
+/// The pose-dependent joint errors asked for (joint_errors.hpp).
+struct JointErrorSetting {
+  enum class Mode {
+    kAuto,   ///< with select cv, the data choose among the default families; else none
+    kNone,   ///< the geometry alone
+    kGiven,  ///< `families`, kept whatever the data say
+  };
+  Mode mode = Mode::kAuto;
+  std::vector<JointErrorFamily> families;  ///< kGiven
+  /// The terms' settings: harmonic orders, gravity in the base frame, prior widths, masses.
+  JointErrorRequest request;
+
+  /// The families added to the model for `selection` (none for kAuto unless kCrossValidation).
+  std::vector<JointErrorFamily> familiesFor(ParameterSelection selection) const;
+};
+
 /// Every setting of the workflow, typed. The defaults are the program's.
 struct CalibrationWorkflowOptions {
   FrameRegistrationMode register_frames = FrameRegistrationMode::kAuto;
@@ -98,6 +115,9 @@ struct CalibrationWorkflowOptions {
   /// Other robots to compare when the calibrated one is implausible (the program passes its
   /// built-in models): the one the data fit best after the frames is named.
   std::vector<KinematicModel> alternatives;
+  /// Pose-dependent joint errors: gravity deflection and joint harmonics, chosen by the data
+  /// by default.
+  JointErrorSetting joint_errors;
   /// How the messages name the settings: "--accept-poor-fit" or "accept_poor_fit".
   SettingSpelling spelling = SettingSpelling::kCommandLine;
 
@@ -134,6 +154,12 @@ struct CalibrationWorkflowResult {
   std::optional<FrameEstimate> frames;
   FitQuality start_quality;  ///< at the start (after the closed-form frames)
   std::vector<int> candidates;
+  /// With joint errors to choose: the model with every family's terms and its candidates,
+  /// which the nested cross-validation chooses from again in every fold.
+  std::optional<KinematicModel> model_all_joint_errors;
+  std::vector<int> candidates_all_joint_errors;
+  /// The data's choice of the joint error families: geometry alone, then each tried.
+  std::vector<FamilyTrial> family_trials;
   int equations = 0;
   CalibrationRun run;
   FitQuality fit_quality;

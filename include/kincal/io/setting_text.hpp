@@ -67,4 +67,18 @@ ConstraintCrossValidationRequest constraintCrossValidationSetting(const std::str
 /// cv, prior or paper: how the parameters of a constraint calibration are chosen.
 ConstraintRule constraintRuleSetting(const std::string& text, const std::string& option);
 
+/// The numbers of a comma-separated list, each finite; `what` names the setting in errors.
+std::vector<double> numberListSetting(const std::string& text, const std::string& what);
+
+/// auto, none, or a comma-separated list of gravity, harmonics and known-masses: the
+/// pose-dependent joint errors (the list is kept whatever the data say).
+JointErrorSetting jointErrorsSetting(const std::string& text, const std::string& option);
+
+/// x,y,z, any nonzero length: the direction of gravity in the robot's base frame, returned as
+/// an acceleration of 9.80665 m/s^2 (only the direction matters: the terms are scaled).
+Eigen::Vector3d gravitySetting(const std::string& text, const std::string& option);
+
+/// 1,2[,...]: the orders of the joint harmonics, each an integer >= 1, none repeated.
+std::vector<int> harmonicOrdersSetting(const std::string& text, const std::string& option);
+
 }  // namespace kincal

@@ -39,8 +39,14 @@ struct ElementaryTransform {
   /// maximum-a-posteriori calibration (`--select prior`); 0: the default of the calibration
   /// (1 mm, 1 mrad).
   double prior_sigma = 0.0;
+  /// -1: a transform of the geometry. k >= 0: the coefficient of the model's joint error term k
+  /// (KinematicModel::joint_errors): its value beta = nominal + error adds beta * b_k(q) / s_k
+  /// to the term's joint, and the transform itself is the identity wherever the chain is
+  /// walked (its `motion` and `axis` are those of the joint's own transform).
+  int term = -1;
 
   bool isRotation() const { return motion == Motion::kRotation; }
+  bool isJointErrorTerm() const { return term >= 0; }
   /// True when a chain evaluated for `measured_target` passes through this transform.
   bool onPathTo(int measured_target) const { return target < 0 || target == measured_target; }
 };

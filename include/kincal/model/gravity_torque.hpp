@@ -18,19 +18,10 @@
 #include <string>
 #include <vector>
 
+#include "kincal/model/joint_error_term.hpp"
 #include "kincal/model/kinematic_model.hpp"
 
 namespace kincal {
-
-/// A body fixed to one frame of the chain, reduced to its mass at its centre of mass.
-struct LinkMass {
-  std::string link;  ///< the body's name, for messages ("panda_link3")
-  /// Index of the chain transform after which the body is fixed: it moves with every joint up to
-  /// and including that transform. -1: fixed to the world frame (it loads no joint).
-  int frame = -1;
-  double mass_kg = 0.0;
-  Eigen::Vector3d com_mm = Eigen::Vector3d::Zero();  ///< centre of mass in that frame (mm)
-};
 
 /// The masses a chain carries and the gravity they are in.
 struct GravityModel {

@@ -56,27 +56,10 @@
 #include <vector>
 
 #include "kincal/model/gravity_torque.hpp"
+#include "kincal/model/joint_error_term.hpp"
 #include "kincal/model/kinematic_model.hpp"
 
 namespace kincal {
-
-/// The kind of a joint error basis function.
-enum class JointErrorFamily {
-  kHarmonic,           ///< sin(n q_j) or cos(n q_j) (dimensionless)
-  kGravityRegressor,   ///< one column of the gravity regressor (N m/kg or N/kg)
-  kGravityKnownMasses  ///< the gravity torque of a GravityModel (N m, or N)
-};
-
-/// One basis function b(q) of the error of joint `joint`.
-struct JointErrorTerm {
-  int joint = 0;  ///< index into KinematicModel::joints whose value the term corrects
-  JointErrorFamily family = JointErrorFamily::kHarmonic;
-  int order = 1;     ///< harmonic order n >= 1 (kHarmonic only)
-  bool sine = true;  ///< sin(n q_j) when true, cos(n q_j) when false (kHarmonic only)
-  int link = -1;     ///< kGravityRegressor: chain index of body i's frame (a joint transform)
-  int moment = 0;    ///< kGravityRegressor: 0 the mass, 1..3 the mass moment m c_x .. m c_z
-  std::string name;  ///< "j2.h1s", "j2.g.j4.m", "j2.g.j4.mcx", "j2.g"
-};
 
 /// Sine and cosine of each order in `orders` (each >= 1, no repeats) for every revolute joint,
 /// joint by joint: "<joint>.h<n>s", "<joint>.h<n>c". Throws InputError on a bad order.
@@ -106,11 +89,13 @@ void validateJointErrorTerms(const KinematicModel& model, const std::vector<Join
 /// analytic for every family: d sin(n q_j)/dq_j = n cos(n q_j); a regressor column by moving o_i,
 /// o_j, z_j and R_i with each joint (a revolute joint l turns every frame beyond it about z_l
 /// through o_l, a prismatic one shifts it along z_l); a known-mass term as the regressor's
-/// derivative times the GravityModel's mass moments.
+/// derivative times the GravityModel's mass moments. With `error` (size parameterCount) the
+/// geometry is nominal + error instead.
 Eigen::VectorXd jointErrorBasis(const KinematicModel& model,
                                 const std::vector<JointErrorTerm>& terms, const Eigen::VectorXd& q,
                                 const GravityModel& gravity = {},
-                                Eigen::MatrixXd* J_basis_q = nullptr);
+                                Eigen::MatrixXd* J_basis_q = nullptr,
+                                const Eigen::VectorXd& error = Eigen::VectorXd());
 
 /// The joint errors delta_q (size jointCount; rad or mm): entry j sums beta_k b_k(q) over the
 /// terms of joint j (`beta` sized like `terms`).

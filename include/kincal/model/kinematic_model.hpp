@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "kincal/model/elementary_transform.hpp"
+#include "kincal/model/joint_error_term.hpp"
 #include "kincal/model/units.hpp"
 
 namespace kincal {
@@ -57,6 +58,8 @@ struct KinematicModel {
   /// Names of the targets fixed to the flange beyond the TCP (SMRs on a nest), each reached
   /// through the transforms whose `target` is its index. Empty for a single-target model.
   std::vector<std::string> targets;
+  /// Pose-dependent joint errors (joint_errors.hpp): empty for a rigid model.
+  JointErrorModel joint_errors;
 };
 
 /// Number of error parameters: one per elementary transform.
