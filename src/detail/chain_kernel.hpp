@@ -215,8 +215,10 @@ class PoseTerms {
     if (model == nullptr) return;
     for (size_t i = 0; i < configurations_.size(); ++i) {
       double* out = &terms_[i * static_cast<size_t>(stride_)];
-      fill(kernel, effectiveJointValues(*model, configurations_[i], error), out);
-      const Eigen::VectorXd b = scaledJointErrorBasis(*model, configurations_[i], error);
+      Eigen::VectorXd b;
+      const Eigen::VectorXd delta =
+          jointErrorsAt(*model, configurations_[i], error, nullptr, &b);
+      fill(kernel, configurations_[i] + delta, out);
       for (Eigen::Index k = 0; k < b.size(); ++k) out[2 * kernel.jointLinks() + k] = b[k];
     }
   }

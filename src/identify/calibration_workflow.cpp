@@ -200,7 +200,9 @@ class Workflow {
   }
 
   /// The parameters the analysis may keep: free/fix, or exactly `only` and the frames.
-  /// The joint error terms of the families asked for, added to the model as candidates.
+  /// The joint error terms of the families asked for, added to the model as candidates. With
+  /// auto, a family is added only when the distinct poses give at least twice as many equations
+  /// as the candidates with it: fewer, and its fit would follow the noise.
   void addJointErrorTerms() {
     std::vector<JointErrorFamily> families = o().joint_errors.familiesFor(o().selection);
     const std::vector<JointErrorFamily> present = jointErrorFamilies(r_.model);
@@ -210,8 +212,8 @@ class Workflow {
                                            present.end();
                                   }),
                    families.end());
-    if (o().joint_errors.mode == JointErrorSetting::Mode::kAuto &&
-        o().selection != ParameterSelection::kCrossValidation) {
+    const bool automatic = o().joint_errors.mode == JointErrorSetting::Mode::kAuto;
+    if (automatic && o().selection != ParameterSelection::kCrossValidation) {
       r_.log.note(fmt::format("joint errors: none ({} auto chooses them with {} cv only)\n",
                               name(o(), "joint-errors"), name(o(), "select")));
     }
@@ -219,8 +221,52 @@ class Workflow {
     JointErrorRequest request = o().joint_errors.request;
     request.families = families;
     const size_t before = r_.model.joint_errors.terms.size();
-    r_.model = withJointErrorTerms(r_.model, request, configurations(r_.data));
+    KinematicModel with_terms = withJointErrorTerms(r_.model, request, configurations(r_.data));
+    if (automatic) with_terms = affordableFamilies(with_terms, families);
+    if (with_terms.joint_errors.terms.size() == before) return;
+    r_.model = std::move(with_terms);
     r_.log.note(jointErrorTermsText(r_.model, before));
+  }
+
+  /// `model` without the families (of `added`) whose terms the data cannot afford, each named.
+  KinematicModel affordableFamilies(const KinematicModel& model,
+                                    const std::vector<JointErrorFamily>& added) {
+    const std::vector<int> candidates = candidatesOf(model);
+    const int equations = distinctPoses(r_.data).equations;
+    size_t count = 0;
+    for (int k : candidates) count += model.chain[static_cast<size_t>(k)].isJointErrorTerm() ? 0 : 1;
+    std::vector<JointErrorFamily> drop;
+    for (JointErrorFamily family : added) {
+      size_t terms = 0;
+      for (int k : jointErrorParameters(model, family)) {
+        terms += std::find(candidates.begin(), candidates.end(), k) != candidates.end() ? 1 : 0;
+      }
+      if (equations >= 2 * static_cast<int>(count + terms)) {
+        count += terms;
+        continue;
+      }
+      drop.push_back(family);
+      r_.log.note(fmt::format(
+          "joint errors: {} not tried: {} equations, fewer than twice the {} candidates with its "
+          "{} terms; measure more poses to let the data judge it\n",
+          jointErrorFamilyName(family), equations, count + terms, terms));
+    }
+    return drop.empty() ? model : withoutJointErrorFamilies(model, drop);
+  }
+
+  /// The candidates of `model`: the defaults with free and fix, or only.
+  std::vector<int> candidatesOf(const KinematicModel& model) const {
+    const std::string free = name(o(), "free"), fix = name(o(), "fix");
+    if (o().only.empty()) return candidateParameters(model, o().free, o().fix, free, fix);
+    std::vector<std::string> names = o().only;
+    if (r_.frames || hasOrientation(r_.data)) {
+      for (int k : frameParameters(model, defaultFreeParameters(model))) {
+        names.push_back(model.chain[static_cast<size_t>(k)].parameter_name);
+      }
+    }
+    KinematicModel none_free = model;
+    for (ElementaryTransform& t : none_free.chain) t.identify = false;
+    return candidateParameters(none_free, names, o().fix, free, fix);
   }
 
   static std::string jointErrorTermsText(const KinematicModel& model, size_t first) {
@@ -243,27 +289,14 @@ class Workflow {
   }
 
   void chooseCandidates() {
-    addJointErrorTerms();
     r_.start_quality = assessFitQuality(r_.model, start(), r_.data);
     if (r_.start_quality.poor) {
       r_.log.note(fmt::format("at the start{}: {}; the solver may still find the rest\n",
                               r_.frames ? " (after the closed-form frames)" : "",
                               r_.start_quality.message));
     }
-    const std::string free = name(o(), "free"), fix = name(o(), "fix");
-    if (o().only.empty()) {
-      r_.candidates = candidateParameters(r_.model, o().free, o().fix, free, fix);
-    } else {
-      std::vector<std::string> names = o().only;
-      if (r_.frames || hasOrientation(r_.data)) {
-        for (int k : frameParameters(r_.model, defaultFreeParameters(r_.model))) {
-          names.push_back(r_.model.chain[static_cast<size_t>(k)].parameter_name);
-        }
-      }
-      KinematicModel none_free = r_.model;
-      for (ElementaryTransform& t : none_free.chain) t.identify = false;
-      r_.candidates = candidateParameters(none_free, names, o().fix, free, fix);
-    }
+    addJointErrorTerms();
+    r_.candidates = candidatesOf(r_.model);
     r_.equations = residualRows(r_.data);
   }
 
@@ -276,7 +309,8 @@ class Workflow {
                                             r_.candidates, o().analysis);
       run.nominal_analysis = run.analysis;
     };
-    if (const std::string refusal = tooFewEquations(data, r_.candidates.size()); !refusal.empty()) {
+    if (const std::string refusal = tooFewEquations(data, requiredCandidates());
+        !refusal.empty()) {
       analyzeAtStart();
       run.result.status = SolverStatus::kInvalidProblem;
       run.result.message = refusal;
@@ -322,30 +356,33 @@ class Workflow {
         drop.push_back(family);
       }
     }
-    r_.model = withoutJointErrorFamilies(r_.model, drop);
+    const KinematicModel all = r_.model;
+    r_.model = withoutJointErrorFamilies(all, drop);
+    // The same candidates, by name, in the model without the families left out.
     std::vector<int> kept;
     for (int k : r_.candidates) {
-      if (k < parameterCount(r_.model)) kept.push_back(k);
+      const int index = findParameter(r_.model, all.chain[static_cast<size_t>(k)].parameter_name);
+      if (index >= 0) kept.push_back(index);
     }
-    // The geometry's indices are unchanged; the kept families' coefficients are found again.
-    r_.candidates = candidateParameters(r_.model, o().free, o().fix, name(o(), "free"),
-                                        name(o(), "fix"));
-    if (!o().only.empty()) r_.candidates = geometryOf(kept);
+    r_.candidates = kept;
     return true;
-  }
-
-  std::vector<int> geometryOf(const std::vector<int>& candidates) const {
-    std::vector<int> out;
-    for (int k : candidates) {
-      if (!r_.model.chain[static_cast<size_t>(k)].isJointErrorTerm()) out.push_back(k);
-    }
-    return out;
   }
 
   static std::string familyTrialsText(const std::vector<FamilyTrial>& trials) {
     JointErrorSelection selection;
     selection.trials = trials;
     return selection.text();
+  }
+
+  /// The candidates the data must at least determine: with the joint errors chosen by the data,
+  /// the geometry's (the families are tried only when affordable).
+  size_t requiredCandidates() const {
+    if (o().joint_errors.mode != JointErrorSetting::Mode::kAuto) return r_.candidates.size();
+    size_t count = 0;
+    for (int k : r_.candidates) {
+      count += r_.model.chain[static_cast<size_t>(k)].isJointErrorTerm() ? 0 : 1;
+    }
+    return count;
   }
 
   void warnOfFewEquations(const MeasurementSet& data, const CalibrationRun& run) {

@@ -67,11 +67,18 @@ struct Decomposition {
 // Full SVD of `A`: with fewer rows than columns the last column of the full V spans part of the
 // null space.
 Decomposition decompose(const Eigen::MatrixXd& A) {
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   Decomposition d;
   d.singular_values = Eigen::VectorXd::Zero(A.cols());
-  d.singular_values.head(svd.singularValues().size()) = svd.singularValues();
-  d.weakest_direction = svd.matrixV().col(A.cols() - 1);
+  Eigen::VectorXd values;
+  Eigen::MatrixXd V;
+  if (detail::lapackSingularValuesAndVectors(A, &values, &V)) {
+    d.singular_values.head(values.size()) = values;
+    d.weakest_direction = V.col(A.cols() - 1);
+  } else {  // LAPACK refused (an entry not finite): Eigen's Jacobi SVD says what it can
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+    d.singular_values.head(svd.singularValues().size()) = svd.singularValues();
+    d.weakest_direction = svd.matrixV().col(A.cols() - 1);
+  }
   d.condition =
       conditionOf(d.singular_values.size() > 0 ? d.singular_values[0] : 0.0,
                   d.singular_values.size() > 0 ? d.singular_values[A.cols() - 1] : 0.0, A.cols());
@@ -480,12 +487,15 @@ void eliminateExactRedundancies(Elimination& e) {
   }
 }
 
-/// What the parameter removed at position `removed` acts like: its scaled column fitted by the
-/// columns kept. A column that is rounding noise (no effect at all) acts like nothing.
-void aliasesByFit(const Elimination& e, int removed, EliminationStep& step) {
+/// What the parameter removed acts like: its scaled column fitted by the columns kept. A column
+/// that is rounding noise (no effect at all) acts like nothing. `R` is the triangular factor of the phase's columns (triangularFactor), `columns` those of its
+/// columns kept and `removed_column` the one removed: the fit of the columns of A is the fit of
+/// those of R.
+void aliasesByFit(const Elimination& e, const Eigen::MatrixXd& R, const std::vector<int>& columns,
+                  int removed_column, EliminationStep& step) {
   if (!(e.column_norms[step.parameter] > e.negligible)) return;
-  const Eigen::MatrixXd kept = columnsOf(e.work, e.current);
-  const Eigen::VectorXd target = e.work.col(removed);
+  const Eigen::MatrixXd kept = columnsOf(R, columns);
+  const Eigen::VectorXd target = R.col(removed_column);
   const Eigen::VectorXd fit = kept.completeOrthogonalDecomposition().solve(target);
   const double target_norm = target.norm();
   step.alias_fit_residual = target_norm > 0.0 ? (target - kept * fit).norm() / target_norm : 0.0;
@@ -495,18 +505,32 @@ void aliasesByFit(const Elimination& e, int removed, EliminationStep& step) {
 }
 
 /// Phase 2: the paper's rule, one full SVD per removal.
+/// The triangular factor R of A = Q R when A has more rows than columns (else A itself): any
+/// set of A's columns has the singular values and right singular vectors of the same columns
+/// of R, which has as many rows as A has columns.
+Eigen::MatrixXd triangularFactor(const Eigen::MatrixXd& A) {
+  if (A.rows() <= A.cols()) return A;
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+  return qr.matrixQR().topRows(A.cols()).triangularView<Eigen::Upper>();
+}
+
 void eliminateByConditionNumber(Elimination& e) {
   if (!(e.condition > e.options.condition_threshold && e.current.size() > 1)) return;
-  Decomposition d = decompose(columnsOf(e.work, e.current));
+  const Eigen::MatrixXd R = triangularFactor(columnsOf(e.work, e.current));
+  std::vector<int> columns(e.current.size());  // the columns of R still kept
+  for (size_t c = 0; c < columns.size(); ++c) columns[c] = static_cast<int>(c);
+  Decomposition d = decompose(R);
   while (d.condition > e.options.condition_threshold && e.current.size() > 1) {
     Eigen::Index worst = 0;
     d.weakest_direction.cwiseAbs().maxCoeff(&worst);
     const int removed = e.current[static_cast<size_t>(worst)];
+    const int removed_column = columns[static_cast<size_t>(worst)];
     EliminationStep step = startStep(e, removed, d.condition,
                                      d.singular_values[d.singular_values.size() - 1]);
     e.current.erase(e.current.begin() + worst);
-    aliasesByFit(e, removed, step);
-    d = decompose(columnsOf(e.work, e.current));
+    columns.erase(columns.begin() + worst);
+    aliasesByFit(e, R, columns, removed_column, step);
+    d = decompose(columnsOf(R, columns));
     finishStep(e, std::move(step), d.condition);
   }
   e.condition = d.condition;

@@ -131,9 +131,11 @@ Eigen::Isometry3d poseJacobianFromTerms(const KinematicModel& model, const Eigen
   if (!hasJointErrors(model)) {
     return jacobianFromTerms(model, q, c0, s0, rows, J_out, origins, target);
   }
-  const Eigen::Isometry3d T = jacobianFromTerms(model, effectiveJointValues(model, q, error), c0,
-                                                s0, rows, J_out, origins, target);
-  jointErrorColumns(model, scaledJointErrorBasis(model, q, error), J_out);
+  Eigen::VectorXd basis;
+  const Eigen::VectorXd delta = jointErrorsAt(model, q, error, nullptr, &basis);
+  const Eigen::Isometry3d T =
+      jacobianFromTerms(model, q + delta, c0, s0, rows, J_out, origins, target);
+  jointErrorColumns(model, basis, J_out);
   return T;
 }
 

@@ -305,7 +305,8 @@ Eigen::VectorXd scaledJointErrorBasis(const KinematicModel& model, const Eigen::
 }
 
 Eigen::VectorXd jointErrorsAt(const KinematicModel& model, const Eigen::VectorXd& q,
-                              const Eigen::VectorXd& error, Eigen::MatrixXd* d_delta_dq) {
+                              const Eigen::VectorXd& error, Eigen::MatrixXd* d_delta_dq,
+                              Eigen::VectorXd* scaled_basis) {
   const int n = jointCount(model);
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(n);
   if (d_delta_dq != nullptr) d_delta_dq->setZero(n, n);
@@ -317,17 +318,23 @@ Eigen::VectorXd jointErrorsAt(const KinematicModel& model, const Eigen::VectorXd
     beta[static_cast<Eigen::Index>(k)] =
         model.chain[static_cast<size_t>(p)].nominal + (error.size() == 0 ? 0.0 : error[p]);
   }
-  if (beta.size() == 0 || beta.cwiseAbs().maxCoeff() == 0.0) return delta;
+  const bool zero = beta.size() == 0 || beta.cwiseAbs().maxCoeff() == 0.0;
+  if (zero && scaled_basis == nullptr) return delta;
   const GravityModel gravity = gravityOf(model, je.gravity_base_m_s2, je.masses, error);
   Eigen::MatrixXd J_basis;
-  const Eigen::VectorXd b = jointErrorBasis(model, je.terms, q, gravity,
-                                            d_delta_dq != nullptr ? &J_basis : nullptr, error);
-  for (size_t k = 0; k < je.terms.size(); ++k) {
-    const Eigen::Index i = static_cast<Eigen::Index>(k);
-    const double weight = beta[i] / je.terms[k].scale;
-    delta[je.terms[k].joint] += weight * b[i];
-    if (d_delta_dq != nullptr) d_delta_dq->row(je.terms[k].joint) += weight * J_basis.row(i);
+  Eigen::VectorXd b = jointErrorBasis(model, je.terms, q, gravity,
+                                      d_delta_dq != nullptr && !zero ? &J_basis : nullptr, error);
+  for (size_t k = 0; k < je.terms.size(); ++k) b[static_cast<Eigen::Index>(k)] /= je.terms[k].scale;
+  if (!zero) {
+    for (size_t k = 0; k < je.terms.size(); ++k) {
+      const Eigen::Index i = static_cast<Eigen::Index>(k);
+      delta[je.terms[k].joint] += beta[i] * b[i];
+      if (d_delta_dq != nullptr) {
+        d_delta_dq->row(je.terms[k].joint) += (beta[i] / je.terms[k].scale) * J_basis.row(i);
+      }
+    }
   }
+  if (scaled_basis != nullptr) *scaled_basis = std::move(b);
   return delta;
 }
 

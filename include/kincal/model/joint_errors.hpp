@@ -88,10 +88,12 @@ KinematicModel withoutJointErrorFamilies(const KinematicModel& model,
 /// The joint errors delta_q (size jointCount; rad or mm) at joint values `q`, with the
 /// parameters at nominal + `error` (empty: nominal). When `d_delta_dq` is not null it receives
 /// d delta_q / d q (jointCount x jointCount). Zero, without evaluating a basis, when every
-/// coefficient is zero.
+/// coefficient is zero. When `scaled_basis` is not null it receives scaledJointErrorBasis, from
+/// the same evaluation.
 Eigen::VectorXd jointErrorsAt(const KinematicModel& model, const Eigen::VectorXd& q,
                               const Eigen::VectorXd& error = Eigen::VectorXd(),
-                              Eigen::MatrixXd* d_delta_dq = nullptr);
+                              Eigen::MatrixXd* d_delta_dq = nullptr,
+                              Eigen::VectorXd* scaled_basis = nullptr);
 
 /// q + jointErrorsAt(model, q, error): the joint values the rigid chain is evaluated at.
 Eigen::VectorXd effectiveJointValues(const KinematicModel& model, const Eigen::VectorXd& q,

@@ -21,4 +21,30 @@ Eigen::VectorXd lapackSingularValues(const Eigen::MatrixXd& A) {
   return s;
 }
 
+bool lapackSingularValuesAndVectors(const Eigen::MatrixXd& A, Eigen::VectorXd* s,
+                                    Eigen::MatrixXd* V) {
+  const Eigen::Index count = std::min(A.rows(), A.cols());
+  s->resize(count);
+  V->setIdentity(A.cols(), A.cols());
+  if (count == 0) return true;
+  Eigen::MatrixXd work = A;  // dgesdd overwrites its input
+  const auto m = static_cast<lapack_int>(A.rows());
+  const auto n = static_cast<lapack_int>(A.cols());
+  Eigen::MatrixXd VT(A.cols(), A.cols());
+  lapack_int info = 0;
+  if (m >= n) {
+    // 'O': U overwrites the input, the whole V^T (n x n) is returned.
+    info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'O', m, n, work.data(), m, s->data(), nullptr, 1,
+                          VT.data(), n);
+  } else {
+    // Fewer rows than columns: the full V, whose last columns span part of the null space.
+    Eigen::MatrixXd U(A.rows(), A.rows());
+    info = LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'A', m, n, work.data(), m, s->data(), U.data(), m,
+                          VT.data(), n);
+  }
+  if (info != 0) return false;
+  *V = VT.transpose();
+  return true;
+}
+
 }  // namespace kincal::detail
