@@ -135,6 +135,7 @@ add_library(kincal
   src/identify/cross_validation.cpp
   src/identify/model_selection.cpp
   src/identify/joint_error_selection.cpp
+  src/identify/joint_error_summary.cpp
   src/identify/frame_registration.cpp
   src/campaign/selection_comparison.cpp
   src/campaign/study.cpp
@@ -160,6 +161,7 @@ add_library(kincal
   src/report/study_figures.cpp
   src/io/plan_csv.cpp
   src/report/calibration_report.cpp
+  src/report/joint_error_report.cpp
   src/report/constraint_report.cpp
   src/io/detail/json_fields.cpp
   src/io/socket_data.cpp

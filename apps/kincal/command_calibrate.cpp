@@ -3,7 +3,9 @@
 // itself is the library's (identify/calibration_workflow.hpp); this file reads the files,
 // checks the outputs, prints what the workflow says and writes what it found.
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -161,7 +163,46 @@ CalibrationReport humanReport(const CalibrateOptions& o, const CalibrationWorkfl
   human.cross_validation = r.cross_validation;
   human.cross_validation_frames_only = r.cross_validation_frames_only;
   human.cross_validation_given_weights = r.cross_validation_given_weights;
+  human.joint_errors = r.joint_error_summary;
   return human;
+}
+
+/// A URDF or UR calibration file written from a model with joint errors holds its geometry
+/// alone: a warning, and the same line in the report, with what the geometry alone predicts.
+void warnOfJointErrorsLeftOut(const CalibrateOptions& o, const CalibrationWorkflowResult& r,
+                              CalibrationReport* human) {
+  std::vector<std::string> files;
+  for (const std::string& f : {o.export_urdf, o.export_ur_calibration}) {
+    if (!f.empty()) files.push_back(f);
+  }
+  const JointErrorSummary& s = r.joint_error_summary;
+  if (files.empty() || s.joints.empty()) return;
+  double largest = 0.0;
+  std::string joint;
+  for (const JointErrorSize& j : s.joints) {
+    if (j.largest > largest) {
+      largest = j.largest;
+      joint = j.name;
+    }
+  }
+  std::string text = fmt::format(
+      "{} hold{} the geometry alone: the joint errors (up to {:.3f} mrad on {} at the measured "
+      "poses) are left out",
+      fmt::join(files, " and "), files.size() == 1 ? "s" : "", 1e3 * largest, joint);
+  const double geometry_rms = s.geometryOnlyPressRms();
+  if (std::isfinite(geometry_rms)) {
+    text += fmt::format("; the geometry alone predicts held-out configurations to {:.4f} mm rms "
+                        "(estimated, leave one configuration out), the model with them to "
+                        "{:.4f} mm",
+                        geometry_rms, r.run.selection && r.run.selection->ok
+                                          ? r.run.selection->candidates[static_cast<size_t>(
+                                                                            r.run.selection->chosen)]
+                                                .press_rms_mm
+                                          : std::nan(""));
+  }
+  text += "; kincal compensate with the calibrated model carries them to the robot";
+  fmt::print(stderr, "kincal: warning: {}\n", text);
+  human->joint_errors_left_out = text;
 }
 
 /// The calibrated model, its URDF and table, the reports; says what was written.
@@ -171,16 +212,19 @@ void writeOutputs(const CalibrateOptions& o, const CalibrateInputs& in,
   CalibrationReport human = humanReport(o, r);
   // A URDF model is written back into its own file: patched before anything is written, so
   // that a TCP it cannot hold stops the command with no output at all.
+  // A URDF and the UR driver's file hold the geometry alone: the joint errors are left out.
+  const KinematicModel geometry = withoutJointErrorTerms(r.calibratedModel());
+  const KinematicModel given_geometry = withoutJointErrorTerms(r.model);
   std::optional<UrdfPatch> patched;
   if (!o.export_urdf.empty() && isUrdfPath(o.model)) {
     UrdfPatchOptions patch = o.urdf_patch;
     patch.chain = o.urdf;
-    patched = patchUrdf(readFile(o.model), o.model, r.calibratedModel(), patch);
+    patched = patchUrdf(readFile(o.model), o.model, geometry, patch);
     report["urdf"] = toJson(*patched, o.export_urdf);
   }
   std::optional<UrCalibration> ur;
   if (!o.export_ur_calibration.empty()) {
-    ur = urCalibrationOf(r.model, r.calibratedModel(), in.ur_hash);
+    ur = urCalibrationOf(given_geometry, geometry, in.ur_hash);
   }
   writeModelYaml(r.calibratedModel(), o.output);
   human.outputs.push_back(o.output);
@@ -192,9 +236,10 @@ void writeOutputs(const CalibrateOptions& o, const CalibrateInputs& in,
     writeFileAtomically(o.export_urdf, patched->text);
     human.outputs.push_back(o.export_urdf);
   } else if (!o.export_urdf.empty()) {
-    writeUrdf(r.calibratedModel(), o.export_urdf);
+    writeUrdf(geometry, o.export_urdf);
     human.outputs.push_back(o.export_urdf);
   }
+  warnOfJointErrorsLeftOut(o, r, &human);
   if (!o.export_table.empty()) {
     const bool as_csv = std::filesystem::path(o.export_table).extension() == ".csv";
     writeFileAtomically(o.export_table,

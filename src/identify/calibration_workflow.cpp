@@ -624,6 +624,11 @@ class Workflow {
     r_.log.note(accuracyLine("fitted poses", r_.fitted.before, r_.fitted.after));
     r_.uncertainty = estimateUncertainty(r_.model, r_.data, result);
     noteParameters();
+    if (hasJointErrors(r_.model) || !r_.family_trials.empty()) {
+      r_.joint_error_summary = summarizeJointErrors(r_.model, result.error, r_.uncertainty,
+                                                    r_.data, r_.family_trials);
+      if (hasJointErrors(r_.model)) r_.log.note(r_.joint_error_summary.jointsText());
+    }
     r_.suspicious = findSuspiciousMeasurements(r_.model, result.error, r_.data);
     for (const SuspiciousMeasurement& s : r_.suspicious) {
       r_.log.warning(fmt::format(
@@ -998,6 +1003,7 @@ nlohmann::json CalibrationWorkflowResult::toJson() const {
   doc["parameter_selection"] = parameterSelectionName(options.selection);
   if (run.selection) doc["selection"] = toJson(*run.selection, model);
   doc["calibration"] = toJson(run.result, model);
+  if (!joint_error_summary.empty()) doc["joint_errors"] = joint_error_summary.toJson();
   doc["fit_quality"] = toJson(fit_quality);
   doc["start_quality"] = toJson(start_quality);
   if (weights) doc["weights"] = toJson(*weights);

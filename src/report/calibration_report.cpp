@@ -1,5 +1,7 @@
 #include "kincal/report/calibration_report.hpp"
 
+#include "kincal/report/joint_error_report.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -622,6 +624,9 @@ std::string calibrationReportMarkdown(const CalibrationReport& r,
   md += selectionSection(r, figure);
   md += identifiabilitySection(r.run.analysis);
   md += parametersSection(r, figure);
+  md += jointErrorSection(r.joint_errors,
+                          figure("joint_errors", "Each joint's error at the measured poses"));
+  if (!r.joint_errors_left_out.empty()) md += "**" + r.joint_errors_left_out + ".**\n\n";
   md += suspiciousSection(r);
   md += perPoseSection(r);
   md += modelSection(r);
@@ -642,6 +647,9 @@ std::vector<std::string> writeCalibrationReport(const CalibrationReport& r,
   }
   if (r.run.selection && r.run.selection->ok) {
     figures.emplace_back("selection", selectionFigure(*r.run.selection));
+  }
+  if (!r.joint_errors.joints.empty()) {
+    figures.emplace_back("joint_errors", jointErrorFigure(r.model, r.run.result.error, r.data));
   }
   if (r.cross_validation && r.cross_validation_frames_only && r.cross_validation->usable() &&
       r.cross_validation_frames_only->usable()) {

@@ -39,6 +39,7 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/identify/frame_registration.hpp"
+#include "kincal/identify/joint_error_summary.hpp"
 #include "kincal/identify/plausibility.hpp"
 #include "kincal/identify/setup_diagnosis.hpp"
 #include "kincal/identify/uncertainty.hpp"
@@ -175,6 +176,8 @@ struct CalibrationWorkflowResult {
   AccuracyComparison fitted;
   std::optional<AccuracyComparison> validation_accuracy;
   ParameterUncertainty uncertainty;
+  /// The joint errors over the data and the choice of their families (empty without them).
+  JointErrorSummary joint_error_summary;
   std::vector<SuspiciousMeasurement> suspicious;
   std::optional<CrossValidationResult> cross_validation;
   std::optional<CrossValidationResult> cross_validation_frames_only;

@@ -9,7 +9,13 @@
 // alone: the terms would only fit the noise.
 //
 // Example:
-//   JointErrorSelection s = selectJointErrorFamilies(model_with_terms, data, candidates, options);
+//   JointErrorRequest request;
+//   request.families = {JointErrorFamily::kGravityRegressor, JointErrorFamily::kHarmonic};
+//   KinematicModel with_terms = withJointErrorTerms(model, request, qs);
+//   ModelSelectionOptions options;
+//   JointErrorSelection s = selectJointErrorFamilies(with_terms, data,
+//                                                    defaultFreeParameters(with_terms), options,
+//                                                    error);
 //   s.kept;                    // the families kept, in the order tried
 //   s.trials;                  // geometry alone, then each family tried, with its estimate
 //   s.selection;               // the selection of the set finally kept

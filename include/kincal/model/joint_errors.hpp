@@ -22,8 +22,8 @@
 //   JointErrorRequest request;
 //   request.families = {JointErrorFamily::kGravityRegressor, JointErrorFamily::kHarmonic};
 //   KinematicModel with_terms = withJointErrorTerms(model, request, configurations(data));
-//   Eigen::VectorXd q_read = ...;
-//   Eigen::VectorXd q_actual = effectiveJointValues(with_terms, q_read, error);
+//   Eigen::VectorXd beta = Eigen::VectorXd::Zero(parameterCount(with_terms));  // mm, rad
+//   Eigen::VectorXd q_actual = effectiveJointValues(with_terms, q, beta);     // q: as read
 #pragma once
 
 #include <Eigen/Core>

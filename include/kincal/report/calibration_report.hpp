@@ -19,6 +19,7 @@
 #include "kincal/identify/calibration_pipeline.hpp"
 #include "kincal/identify/cross_validation.hpp"
 #include "kincal/identify/frame_registration.hpp"
+#include "kincal/identify/joint_error_summary.hpp"
 #include "kincal/identify/plausibility.hpp"
 #include "kincal/measure/measurement_residuals.hpp"
 #include "kincal/measure/suspicious_measurements.hpp"
@@ -53,6 +54,10 @@ struct CalibrationReport {
   std::optional<PlausibilityCheck> plausibility;
   std::optional<VarianceComponentResult> weights;
   std::optional<CrossValidationResult> cross_validation_given_weights;
+  /// The joint errors over the data and the choice of their families (empty: none).
+  JointErrorSummary joint_errors;
+  /// Written when a URDF or driver file left the joint errors out: what it loses.
+  std::string joint_errors_left_out;
 };
 
 /// Writes `folder`/report.md and its figures (PNG and SVG by gnuplot, with their CSV data),
