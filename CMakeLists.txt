@@ -88,6 +88,7 @@ add_library(kincal
   src/model/gravity_torque.cpp
   src/model/joint_error_basis.cpp
   src/model/joint_errors.cpp
+  src/model/joint_error_evaluator.cpp
   src/measure/measurement.cpp
   src/model/orientation.cpp
   src/measure/error_statistics.cpp

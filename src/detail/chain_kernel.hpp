@@ -33,6 +33,8 @@
 #include <memory>
 #include <vector>
 
+#include "detail/chain_kernel_frame.hpp"
+#include "detail/joint_error_evaluator.hpp"
 #include "kincal/model/joint_errors.hpp"
 #include "kincal/model/kinematic_model.hpp"
 
@@ -55,31 +57,6 @@ struct ChainLink {
   /// A joint transform some free coefficient acts through: its slot among those (6 doubles of
   /// scratch each, after the free rotations'), or -1.
   int term_keep = -1;
-};
-
-/// The running world frame of a chain: rotation R (columns are the frame's axes) and origin o.
-struct Frame {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d o = Eigen::Vector3d::Zero();
-
-  void translate(int axis, double value) { o += value * R.col(axis); }
-  /// Right-multiplies by Rot(axis, angle) given c = cos(angle), s = sin(angle).
-  void rotate(int axis, double c, double s) {
-    const int i = axis == 2 ? 0 : axis + 1;
-    const int j = axis == 0 ? 2 : axis - 1;
-    const Eigen::Vector3d ri = R.col(i);
-    const Eigen::Vector3d rj = R.col(j);
-    R.col(i) = c * ri + s * rj;
-    R.col(j) = c * rj - s * ri;
-  }
-  /// Right-multiplies by the elementary transform `t` at `value` (mm or rad).
-  void apply(const ElementaryTransform& t, double value) {
-    if (t.isRotation()) {
-      rotate(static_cast<int>(t.axis), std::cos(value), std::sin(value));
-    } else {
-      translate(static_cast<int>(t.axis), value);
-    }
-  }
 };
 
 /// A model's chain prepared for repeated evaluation of the free-parameter Jacobian.
@@ -213,13 +190,13 @@ class PoseTerms {
   void update(const ChainKernel& kernel, const Eigen::VectorXd& error) {
     const KinematicModel* model = kernel.jointErrorModel();
     if (model == nullptr) return;
+    const JointErrorEvaluator evaluator(*model, error);
+    Eigen::VectorXd delta(evaluator.jointCount());
+    std::vector<Frame> frames;
     for (size_t i = 0; i < configurations_.size(); ++i) {
       double* out = &terms_[i * static_cast<size_t>(stride_)];
-      Eigen::VectorXd b;
-      const Eigen::VectorXd delta =
-          jointErrorsAt(*model, configurations_[i], error, nullptr, &b);
+      evaluator.evaluate(configurations_[i], delta.data(), out + 2 * kernel.jointLinks(), frames);
       fill(kernel, configurations_[i] + delta, out);
-      for (Eigen::Index k = 0; k < b.size(); ++k) out[2 * kernel.jointLinks() + k] = b[k];
     }
   }
 

@@ -204,6 +204,7 @@ ModelSelectionOptions selectionOptions(const KinematicModel& model,
   selection.redundancy_condition =
       std::max(options.redundancy_condition, 10.0 * options.analysis.condition_threshold);
   selection.reanalyze_at_estimate = options.reanalyze_at_estimate;
+  selection.curve = options.selection_curve;
   if (options.prior_candidates) {
     selection.prior_sigma =
         priorSigmas(model, options.prior_length_sigma_mm, options.prior_angle_sigma_rad);

@@ -319,13 +319,10 @@ class Workflow {
       return run;
     }
     CalibrationRunOptions run_options = runOptionsOf(o());
-    if (r_.model_all_joint_errors) run_options.choose_joint_error_families = false;
+    if (!r_.candidates_all_joint_errors.empty()) run_options.choose_joint_error_families = false;
     if (o().selection == ParameterSelection::kCrossValidation) {
       run = runCalibration(r_.model, data, r_.candidates, run_options, start());
-      if (keepChosenFamilies(run)) {
-        run_options.choose_joint_error_families = false;
-        run = runCalibration(r_.model, data, r_.candidates, run_options, start());
-      }
+      keepChosenFamilies(run);
       if (o().solver != SolverChoice::kKincal && run.selection && run.selection->ok) {
         run.result = solveWith(o(), r_.model, data, run.analysis.identifiable);
       }
@@ -339,33 +336,25 @@ class Workflow {
     return run;
   }
 
-  /// After the data chose the joint error families: the model keeps those alone (true when
-  /// that removed some, and the set is to be solved again), the whole model kept for the
-  /// nested cross-validation. The choice is made once; later solves keep it.
-  bool keepChosenFamilies(CalibrationRun& run) {
-    if (run.family_trials.empty()) return false;
+  /// After the data chose the joint error families: later solves keep the choice (the
+  /// coefficients of the families left out are candidates no more), and the nested
+  /// cross-validation makes it again in every fold, from all the candidates.
+  void keepChosenFamilies(const CalibrationRun& run) {
+    if (run.family_trials.empty()) return;
     r_.log.note(familyTrialsText(run.family_trials));
-    r_.model_all_joint_errors = r_.model;
     r_.candidates_all_joint_errors = r_.candidates;
     r_.family_trials = run.family_trials;
-    if (run.joint_error_families.size() == jointErrorFamilies(r_.model).size()) return false;
-    std::vector<JointErrorFamily> drop;
-    for (JointErrorFamily family : jointErrorFamilies(r_.model)) {
-      if (std::find(run.joint_error_families.begin(), run.joint_error_families.end(), family) ==
-          run.joint_error_families.end()) {
-        drop.push_back(family);
-      }
-    }
-    const KinematicModel all = r_.model;
-    r_.model = withoutJointErrorFamilies(all, drop);
-    // The same candidates, by name, in the model without the families left out.
-    std::vector<int> kept;
+    const std::vector<JointErrorFamily>& kept = run.joint_error_families;
+    std::vector<int> candidates;
     for (int k : r_.candidates) {
-      const int index = findParameter(r_.model, all.chain[static_cast<size_t>(k)].parameter_name);
-      if (index >= 0) kept.push_back(index);
+      const int term = r_.model.chain[static_cast<size_t>(k)].term;
+      const bool left_out =
+          term >= 0 && std::find(kept.begin(), kept.end(),
+                                 r_.model.joint_errors.terms[static_cast<size_t>(term)].family) ==
+                           kept.end();
+      if (!left_out) candidates.push_back(k);
     }
-    r_.candidates = kept;
-    return true;
+    r_.candidates = candidates;
   }
 
   static std::string familyTrialsText(const std::vector<FamilyTrial>& trials) {
@@ -675,12 +664,11 @@ class Workflow {
   void crossValidateRun(const std::optional<CrossValidationOptions>& cv_options) {
     if (!cv_options || o().solver != SolverChoice::kKincal) return;
     // With the joint error families chosen by the data, every fold chooses them again from all.
-    const bool all = r_.model_all_joint_errors.has_value();
-    const KinematicModel& fold_model = all ? *r_.model_all_joint_errors : r_.model;
-    const std::vector<int>& fold_candidates = all ? r_.candidates_all_joint_errors : r_.candidates;
-    const FitFunction calibrated_fit = makeCalibrationRunFit(
-        fold_model, fold_candidates, runOptionsOf(o()),
-        Eigen::VectorXd::Zero(parameterCount(fold_model)));
+    const std::vector<int>& fold_candidates = r_.candidates_all_joint_errors.empty()
+                                                  ? r_.candidates
+                                                  : r_.candidates_all_joint_errors;
+    const FitFunction calibrated_fit =
+        makeCalibrationRunFit(r_.model, fold_candidates, runOptionsOf(o()), start());
     FittedModel nominal;
     nominal.ok = true;
     nominal.model = r_.model;
@@ -836,6 +824,19 @@ std::string CalibrationWorkflowResult::statusText() const {
 
 KinematicModel CalibrationWorkflowResult::calibratedModel() const {
   KinematicModel out = withCorrections(model, run.result.error);
+  // The joint error families the calibration does not hold (left out by the data, or none of
+  // their terms identified) are not written.
+  std::vector<JointErrorFamily> unused;
+  for (JointErrorFamily family : jointErrorFamilies(model)) {
+    bool identified = false;
+    for (int k : jointErrorParameters(model, family)) {
+      identified = identified || std::find(run.result.parameters.begin(),
+                                           run.result.parameters.end(),
+                                           k) != run.result.parameters.end();
+    }
+    if (!identified) unused.push_back(family);
+  }
+  if (!unused.empty()) out = withoutJointErrorFamilies(out, unused);
   out.name = model.name + "-calibrated";
   out.description = "calibrated from " + measured.source + " (" + std::to_string(data.size()) +
                     " measurements); " + model.description;

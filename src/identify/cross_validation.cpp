@@ -384,11 +384,15 @@ FitFunction makeCalibrationRunFit(const KinematicModel& model, const std::vector
                      std::to_string(start.size()) + " entries, the model " +
                      std::to_string(parameterCount(model)) + " parameters");
   }
-  return [model, candidates, options, start](const MeasurementSet& training) {
+  // Inside a fold only the choice matters, not the curve of candidates behind it.
+  CalibrationRunOptions fold_options = options;
+  fold_options.selection_curve = false;
+  return [model, candidates, fold_options, start](const MeasurementSet& training) {
     FittedModel fitted;
     fitted.model = model;
     fitted.error = start;
-    const CalibrationRun run = runCalibration(model, training, candidates, options, start);
+    const CalibrationRun run =
+        runCalibration(model, training, candidates, fold_options, start);
     const IdentifiabilityResult& analysis = run.analysis;
     if (analysis.identifiable.empty()) {
       fitted.message = "no identifiable parameters: " + analysis.message;

@@ -84,8 +84,11 @@ JointErrorSelection selectJointErrorFamilies(const KinematicModel& model,
                                              const Eigen::VectorXd& start,
                                              double standard_errors) {
   JointErrorSelection out;
+  // The trials need the choice alone; the set kept gets its curve at the end, when asked.
+  ModelSelectionOptions trial_options = options;
+  trial_options.curve = false;
   out.candidates = geometryCandidates(model, candidates);
-  out.selection = selectModel(model, data, out.candidates, options, start);
+  out.selection = selectModel(model, data, out.candidates, trial_options, start);
   out.trials.push_back(trialOf(out.selection, {}));
   out.trials.back().kept = true;
   for (JointErrorFamily family : jointErrorFamilies(model)) {
@@ -93,7 +96,7 @@ JointErrorSelection selectJointErrorFamilies(const KinematicModel& model,
     if (tried.size() == out.candidates.size()) continue;  // none of its terms is a candidate
     std::vector<JointErrorFamily> families = out.kept;
     families.push_back(family);
-    ModelSelection s = selectModel(model, data, tried, options, start);
+    ModelSelection s = selectModel(model, data, tried, trial_options, start);
     FamilyTrial trial = trialOf(s, families);
     const CandidateModel* before = chosenOf(out.selection);
     const CandidateModel* after = chosenOf(s);
@@ -110,6 +113,7 @@ JointErrorSelection selectJointErrorFamilies(const KinematicModel& model,
     }
     out.trials.push_back(trial);
   }
+  if (options.curve) out.selection = selectModel(model, data, out.candidates, options, start);
   return out;
 }
 

@@ -31,12 +31,18 @@ nlohmann::json finiteOrNull(double value) {
 }
 
 // The elimination path: the analysis run down to a single parameter.
+// Without the curve, the default rule needs only the largest set and the prior fits.
+bool priorOnly(const ModelSelectionOptions& options) {
+  return !options.curve && options.rule == SelectionRule::kLowestPrior &&
+         !options.prior_sigma.empty();
+}
+
 IdentifiabilityResult eliminationPath(const KinematicModel& model, const MeasurementSet& data,
                                       const std::vector<int>& candidates,
                                       const ModelSelectionOptions& options,
                                       const Eigen::VectorXd& error) {
   IdentifiabilityOptions all_the_way = options.analysis;
-  all_the_way.condition_threshold = 1.0 + 1e-9;
+  all_the_way.condition_threshold = priorOnly(options) ? options.redundancy_condition : 1.0 + 1e-9;
   return analyzeIdentifiability(model, weightedJacobian(model, data, error), candidates,
                                 all_the_way);
 }
@@ -309,6 +315,7 @@ void fitCandidates(const KinematicModel& model, const MeasurementSet& data,
     if (removed == paper_removed) s.paper = static_cast<int>(s.candidates.size());
     const bool far_worse = !(c.criterion <= options.stop_ratio * best);
     s.candidates.push_back(std::move(c));
+    if (priorOnly(options)) break;  // the largest alone: the prior fits follow
     if (removed >= paper_removed + options.below_paper && far_worse) break;
   }
   fitPriorCandidates(model, data, group_of, options, first, s);

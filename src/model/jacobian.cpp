@@ -1,9 +1,11 @@
 #include "kincal/model/jacobian.hpp"
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "detail/chain_kernel.hpp"
+#include "detail/joint_error_evaluator.hpp"
 #include "kincal/model/forward_kinematics.hpp"
 #include "kincal/model/joint_errors.hpp"
 
@@ -124,15 +126,16 @@ void jointErrorColumns(const KinematicModel& model, const Eigen::VectorXd& basis
 // The Jacobian of one pose: the rigid chain at the joint values the joint errors give, then the
 // joint errors' columns.
 Eigen::Isometry3d poseJacobianFromTerms(const KinematicModel& model, const Eigen::VectorXd& q,
-                                        const Eigen::VectorXd& error, const double* c0,
-                                        const double* s0, Rows rows,
+                                        const detail::JointErrorEvaluator* joint_errors,
+                                        const double* c0, const double* s0, Rows rows,
                                         Eigen::Ref<Eigen::MatrixXd> J_out, double* origins,
                                         int target) {
-  if (!hasJointErrors(model)) {
+  if (joint_errors == nullptr) {
     return jacobianFromTerms(model, q, c0, s0, rows, J_out, origins, target);
   }
-  Eigen::VectorXd basis;
-  const Eigen::VectorXd delta = jointErrorsAt(model, q, error, nullptr, &basis);
+  Eigen::VectorXd basis(joint_errors->termCount()), delta(joint_errors->jointCount());
+  std::vector<detail::Frame> frames;
+  joint_errors->evaluate(q, delta.data(), basis.data(), frames);
   const Eigen::Isometry3d T =
       jacobianFromTerms(model, q + delta, c0, s0, rows, J_out, origins, target);
   jointErrorColumns(model, basis, J_out);
@@ -149,7 +152,10 @@ Eigen::Isometry3d poseJacobian(const KinematicModel& model, const Eigen::VectorX
   double* c0 = scratch.data();
   double* s0 = c0 + n;
   constantTerms(model, error, c0, s0);
-  return poseJacobianFromTerms(model, q, error, c0, s0, rows, J_out, s0 + n, target);
+  std::optional<detail::JointErrorEvaluator> joint_errors;
+  if (hasJointErrors(model)) joint_errors.emplace(model, error);
+  return poseJacobianFromTerms(model, q, joint_errors ? &*joint_errors : nullptr, c0, s0, rows,
+                               J_out, s0 + n, target);
 }
 
 Eigen::MatrixXd identificationJacobian(const KinematicModel& model,
@@ -164,9 +170,12 @@ Eigen::MatrixXd identificationJacobian(const KinematicModel& model,
   double* c0 = scratch.data();
   double* s0 = c0 + n;
   constantTerms(model, error, c0, s0);
+  std::optional<detail::JointErrorEvaluator> joint_errors;
+  if (hasJointErrors(model)) joint_errors.emplace(model, error);
   for (size_t i = 0; i < configurations.size(); ++i) {
-    poseJacobianFromTerms(model, configurations[i], error, c0, s0, rows,
-                          J.middleRows(r * static_cast<Eigen::Index>(i), r), s0 + n, -1);
+    poseJacobianFromTerms(model, configurations[i], joint_errors ? &*joint_errors : nullptr, c0,
+                          s0, rows, J.middleRows(r * static_cast<Eigen::Index>(i), r), s0 + n,
+                          -1);
   }
   return J;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "detail/joint_error_evaluator.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/model/joint_error_basis.hpp"
 
@@ -308,6 +309,21 @@ Eigen::VectorXd jointErrorsAt(const KinematicModel& model, const Eigen::VectorXd
                               const Eigen::VectorXd& error, Eigen::MatrixXd* d_delta_dq,
                               Eigen::VectorXd* scaled_basis) {
   const int n = jointCount(model);
+  if (d_delta_dq == nullptr) {
+    // Without the derivative: the evaluator of calibrations, which agrees to rounding.
+    Eigen::VectorXd delta = Eigen::VectorXd::Zero(n);
+    if (!hasJointErrors(model)) {
+      if (scaled_basis != nullptr) scaled_basis->resize(0);
+      return delta;
+    }
+    const detail::JointErrorEvaluator evaluator(model, error);
+    if (evaluator.zero() && scaled_basis == nullptr) return delta;
+    Eigen::VectorXd b(evaluator.termCount());
+    std::vector<detail::Frame> frames;
+    evaluator.evaluate(q, delta.data(), b.data(), frames);
+    if (scaled_basis != nullptr) *scaled_basis = std::move(b);
+    return delta;
+  }
   Eigen::VectorXd delta = Eigen::VectorXd::Zero(n);
   if (d_delta_dq != nullptr) d_delta_dq->setZero(n, n);
   const JointErrorModel& je = model.joint_errors;

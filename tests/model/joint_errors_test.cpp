@@ -13,6 +13,7 @@
 #include "kincal/campaign/simulation.hpp"
 #include "kincal/deploy/inverse_kinematics.hpp"
 #include "kincal/identify/calibration_pipeline.hpp"
+#include "kincal/identify/frame_registration.hpp"
 #include "kincal/identify/levenberg_marquardt.hpp"
 #include "kincal/input_error.hpp"
 #include "kincal/io/builtin_models.hpp"
@@ -64,6 +65,42 @@ TEST(JointErrors, ForwardKinematicsReadsTheJointAtItsErrorAndCorrectionsAgree) {
     // withCorrections keeps the same pose: the basis is evaluated at nominal + error.
     const Eigen::Isometry3d T_corrected = forwardKinematics(withCorrections(model, error), q);
     EXPECT_LT((T.matrix() - T_corrected.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  }
+}
+
+TEST(JointErrors, TheCalibrationEvaluatorAgreesWithTheBasisDefinition) {
+  Random rng(9);
+  for (const std::string name : {"irb140-paper", "iiwa14"}) {
+    SCOPED_TRACE(name);
+    KinematicModel model = builtinModel(name);
+    model = withWorldFrame(model, [&] {
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+      T.translation() = Eigen::Vector3d(100, -200, 300);
+      return T;
+    }());
+    JointErrorRequest request;
+    request.families = {JointErrorFamily::kGravityRegressor, JointErrorFamily::kHarmonic,
+                        JointErrorFamily::kGravityKnownMasses};
+    request.gravity_base_m_s2 = Eigen::Vector3d(0.3, -0.2, -1.0).normalized() * 9.80665;
+    for (size_t k = 0; k < model.chain.size(); ++k) {
+      if (model.chain[k].joint < 0) continue;
+      request.masses.push_back({"body", static_cast<int>(k), rng.uniform(1, 20),
+                                Eigen::Vector3d(rng.uniform(-100, 100), rng.uniform(-100, 100),
+                                                rng.uniform(-100, 100))});
+    }
+    model = withJointErrorTerms(model, request, randomConfigurations(model, 10, rng));
+    for (int trial = 0; trial < 5; ++trial) {
+      const Eigen::VectorXd q = randomConfigurations(model, 1, rng)[0];
+      const Eigen::VectorXd error = randomErrors(model, 2e-3, rng);
+      Eigen::VectorXd fast_basis;
+      Eigen::MatrixXd d_delta_dq;
+      const Eigen::VectorXd fast = jointErrorsAt(model, q, error, nullptr, &fast_basis);
+      const Eigen::VectorXd definition = jointErrorsAt(model, q, error, &d_delta_dq);
+      EXPECT_LT((fast - definition).cwiseAbs().maxCoeff(), 1e-12);
+      EXPECT_LT((fast_basis - scaledJointErrorBasis(model, q, error)).cwiseAbs().maxCoeff(),
+                1e-10);
+    }
   }
 }
 

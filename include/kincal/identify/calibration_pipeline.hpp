@@ -71,6 +71,9 @@ struct CalibrationRunOptions {
   /// every family among the candidates is kept, as the other rules do.
   bool choose_joint_error_families = true;
   double family_standard_errors = 1.0;
+  /// kCrossValidation: fit every prefix of the path for the curve (ModelSelectionOptions::curve);
+  /// false where only the choice matters (the folds of a nested cross-validation).
+  bool selection_curve = true;
 
   void validate() const;
 };

@@ -91,6 +91,12 @@ struct ModelSelectionOptions {
   double max_prior_scale = 1024.0;
   /// How many paired standard errors a doubled width must predict better by to be kept.
   double widen_standard_errors = 2.0;
+  /// Fit and score every prefix of the path (the curve of the report). False, with
+  /// kLowestPrior and prior widths: only the largest set (for the noise and the exact
+  /// redundancies, the path taken only that far) and the prior fits, what that rule chooses
+  /// from; the choice is the same, without the curve (the family trials, the folds of a nested
+  /// cross-validation).
+  bool curve = true;
 
   /// Throws InputError on settings that cannot work.
   void validate() const;
