@@ -44,8 +44,9 @@ status=0
 # (PlanningComparison.TheSameSeedGivesTheSameRows) runs here in full; under ASan it alone took
 # 5 of the stage's 6 minutes of tests. The Release build runs it (scripts/test.sh, stage 1).
 # The plausibility tally over seeds (PlausibilityOverSeeds.*) repeats, 120 times, the workflow
-# that Plausibility.* runs here in full.
-skip='^(PlanningComparison\.PlannedPosesNeedFewerPosesThanRandomOnes|PlausibilityOverSeeds\..*)$'
+# that Plausibility.* runs here in full; the joint error tally over seeds (JointErrorsOverSeeds.*)
+# repeats, 750 times, the workflow that JointErrorSelection.* runs here in full.
+skip='^(PlanningComparison\.PlannedPosesNeedFewerPosesThanRandomOnes|PlausibilityOverSeeds\..*|Robots/JointErrorsOverSeeds\..*)$'
 ctest --test-dir "$dir" --output-on-failure -j"$jobs" --timeout 1500 -E "$skip" || status=$?
 echo "sanitize: tests ran in $((SECONDS - start)) s"
 exit $status

@@ -50,7 +50,8 @@ def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, s
               solver="kincal", reanalyze=True, cross_validate="auto", mu0=1e-3, lambda_=5.0,
               max_iterations=100, free=(), fix=(), only=(), validation=None, select="cv",
               weights="auto", orientation_frame="auto", accept_poor_fit=False,
-              accept_implausible=False):
+              accept_implausible=False, joint_errors="auto", gravity=(0.0, 0.0, -1.0),
+              harmonic_orders=(1, 2)):
     """Identifies the parameter errors of `model` from `data`, as `kincal calibrate` does.
 
     model: kincal.Model. data: kincal.Measurements (from arrays or read_measurements).
@@ -87,6 +88,13 @@ def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, s
       a result has status 'implausible' (usable False), to_dict()["plausibility"] says why and
       names a built-in robot the data fit better, and result.diagnosis ranks the likely
       mistakes.
+    joint_errors: pose-dependent joint errors: 'auto' (with select 'cv', gravity deflection and
+      joint harmonics, each kept only when it predicts held-out configurations better), 'none'
+      (the geometry alone), or a list of 'gravity', 'harmonics' and 'known-masses' kept
+      whatever the data say. to_dict()["joint_errors"] gives each joint's error over the data
+      (rad) and what each family gained.
+    gravity: the direction of gravity in the robot's base frame, (x, y, z); (0, 0, -1) upright.
+    harmonic_orders: the orders n of the joint harmonics sin(n q), cos(n q).
 
     The measurement standard deviations (mm, rad) weight the residuals. The GIL is released
     while the calibration runs. Returns a kincal.CalibrationResult; a numerical failure is its
@@ -110,5 +118,7 @@ def calibrate(model, data, *, register="auto", robust="none", threshold=100.0, s
         "fix": names(fix), "only": names(only), "validation": validation, "select": select,
         "weights": weights, "orientation_frame": orientation_frame,
         "accept_poor_fit": accept_poor_fit, "accept_implausible": accept_implausible,
+        "joint_errors": names(joint_errors), "gravity": list(gravity),
+        "harmonic_orders": list(harmonic_orders),
     }
     return _kincal._calibrate(model, data, options)

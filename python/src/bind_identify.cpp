@@ -70,6 +70,21 @@ CalibrateArguments calibrateArgumentsFrom(const py::dict& options) {
       {"orientation_frame", set([text](O& o, const py::handle& v) { o.orientation_frame = orientationFrameSetting(text(v), "orientation_frame"); })},
       {"accept_poor_fit", set([](O& o, const py::handle& v) { o.accept_poor_fit = v.cast<bool>(); })},
       {"accept_implausible", set([](O& o, const py::handle& v) { o.accept_implausible = v.cast<bool>(); })},
+      {"joint_errors", set([names](O& o, const py::handle& v) {
+         std::string list;
+         for (const std::string& n : names(v)) list += (list.empty() ? "" : ",") + n;
+         const JointErrorRequest request = o.joint_errors.request;
+         o.joint_errors = jointErrorsSetting(list, "joint_errors");
+         o.joint_errors.request = request; })},
+      {"gravity", set([](O& o, const py::handle& v) {
+         const std::vector<double> g = v.cast<std::vector<double>>();
+         std::string xyz;
+         for (double x : g) xyz += (xyz.empty() ? "" : ",") + fmt::format("{}", x);
+         o.joint_errors.request.gravity_base_m_s2 = gravitySetting(xyz, "gravity"); })},
+      {"harmonic_orders", set([](O& o, const py::handle& v) {
+         std::string orders;
+         for (int n : v.cast<std::vector<int>>()) orders += (orders.empty() ? "" : ",") + std::to_string(n);
+         o.joint_errors.request.harmonic_orders = harmonicOrdersSetting(orders, "harmonic_orders"); })},
   };
   CalibrateArguments arguments;
   arguments.options.spelling = SettingSpelling::kPython;

@@ -319,10 +319,18 @@ class Workflow {
       return run;
     }
     CalibrationRunOptions run_options = runOptionsOf(o());
-    if (!r_.candidates_all_joint_errors.empty()) run_options.choose_joint_error_families = false;
+    if (r_.model_all_joint_errors) run_options.choose_joint_error_families = false;
     if (o().selection == ParameterSelection::kCrossValidation) {
+      if (run_options.choose_joint_error_families && hasJointErrors(r_.model)) {
+        // The families chosen first (without the curve), then the set solved on the model that
+        // holds only them.
+        run_options.selection_curve = false;
+        run = runCalibration(r_.model, data, r_.candidates, run_options, start());
+        if (!run.family_trials.empty()) keepChosenFamilies(run);
+        run_options.choose_joint_error_families = false;
+        run_options.selection_curve = true;
+      }
       run = runCalibration(r_.model, data, r_.candidates, run_options, start());
-      keepChosenFamilies(run);
       if (o().solver != SolverChoice::kKincal && run.selection && run.selection->ok) {
         run.result = solveWith(o(), r_.model, data, run.analysis.identifiable);
       }
@@ -336,25 +344,30 @@ class Workflow {
     return run;
   }
 
-  /// After the data chose the joint error families: later solves keep the choice (the
-  /// coefficients of the families left out are candidates no more), and the nested
-  /// cross-validation makes it again in every fold, from all the candidates.
+  /// After the data chose the joint error families: the model keeps those alone, and the
+  /// candidates follow by name; the whole model is kept for the nested cross-validation, which
+  /// makes the choice again in every fold. The choice is made once; later solves keep it.
   void keepChosenFamilies(const CalibrationRun& run) {
-    if (run.family_trials.empty()) return;
     r_.log.note(familyTrialsText(run.family_trials));
+    r_.model_all_joint_errors = r_.model;
     r_.candidates_all_joint_errors = r_.candidates;
     r_.family_trials = run.family_trials;
-    const std::vector<JointErrorFamily>& kept = run.joint_error_families;
-    std::vector<int> candidates;
-    for (int k : r_.candidates) {
-      const int term = r_.model.chain[static_cast<size_t>(k)].term;
-      const bool left_out =
-          term >= 0 && std::find(kept.begin(), kept.end(),
-                                 r_.model.joint_errors.terms[static_cast<size_t>(term)].family) ==
-                           kept.end();
-      if (!left_out) candidates.push_back(k);
+    std::vector<JointErrorFamily> drop;
+    for (JointErrorFamily family : jointErrorFamilies(r_.model)) {
+      if (std::find(run.joint_error_families.begin(), run.joint_error_families.end(), family) ==
+          run.joint_error_families.end()) {
+        drop.push_back(family);
+      }
     }
-    r_.candidates = candidates;
+    if (drop.empty()) return;
+    const KinematicModel all = r_.model;
+    r_.model = withoutJointErrorFamilies(all, drop);
+    std::vector<int> kept;
+    for (int k : r_.candidates) {
+      const int index = findParameter(r_.model, all.chain[static_cast<size_t>(k)].parameter_name);
+      if (index >= 0) kept.push_back(index);
+    }
+    r_.candidates = kept;
   }
 
   static std::string familyTrialsText(const std::vector<FamilyTrial>& trials) {
@@ -664,11 +677,12 @@ class Workflow {
   void crossValidateRun(const std::optional<CrossValidationOptions>& cv_options) {
     if (!cv_options || o().solver != SolverChoice::kKincal) return;
     // With the joint error families chosen by the data, every fold chooses them again from all.
-    const std::vector<int>& fold_candidates = r_.candidates_all_joint_errors.empty()
-                                                  ? r_.candidates
-                                                  : r_.candidates_all_joint_errors;
-    const FitFunction calibrated_fit =
-        makeCalibrationRunFit(r_.model, fold_candidates, runOptionsOf(o()), start());
+    const bool all = r_.model_all_joint_errors.has_value();
+    const KinematicModel& fold_model = all ? *r_.model_all_joint_errors : r_.model;
+    const std::vector<int>& fold_candidates = all ? r_.candidates_all_joint_errors : r_.candidates;
+    const FitFunction calibrated_fit = makeCalibrationRunFit(
+        fold_model, fold_candidates, runOptionsOf(o()),
+        Eigen::VectorXd::Zero(parameterCount(fold_model)));
     FittedModel nominal;
     nominal.ok = true;
     nominal.model = r_.model;

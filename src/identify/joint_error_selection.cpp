@@ -113,6 +113,7 @@ JointErrorSelection selectJointErrorFamilies(const KinematicModel& model,
     }
     out.trials.push_back(trial);
   }
+  // The set kept, with its curve when asked (the trials had none).
   if (options.curve) out.selection = selectModel(model, data, out.candidates, options, start);
   return out;
 }

@@ -278,3 +278,30 @@ def test_an_implausible_robot_is_a_status_with_its_reason(tmp_path, cli, json_cl
     assert any("accept_implausible" in w for w in accepted.warnings)
     assert "implausible" not in repr(accepted)
     assert "not usable" in repr(r)
+
+
+def test_joint_errors_are_chosen_and_reported_as_the_program(paper_model, cli, tmp_path,
+                                                              json_close):
+    """A robot whose joints give way under gravity: Python and the program keep the gravity
+    family, say so in to_dict()["joint_errors"], and forward kinematics of the calibrated
+    model carries the deflection."""
+    csv = tmp_path / "m.csv"
+    cli("simulate", "--model", "irb140-paper", "--poses", "60", "--seed", "4", "--noise",
+        "gaussian:0.02", "--joint-deflection-mrad", "2", "-o", csv)
+    _, theirs = cli("calibrate", "--model", "irb140-paper", "--data", csv, "-o",
+                    tmp_path / "c.yaml", "--no-report", "--json", tmp_path / "c.json",
+                    "--cross-validate", "none", json_path=tmp_path / "c.json")
+    data = kincal.read_measurements(str(csv), paper_model)
+    r = kincal.calibrate(paper_model, data, cross_validate="none")
+    doc = r.to_dict()
+    json_close(doc, theirs)
+    families = doc["joint_errors"]["families"]
+    assert families[0]["added"] is None and families[1]["added"] == "gravity"
+    assert families[1]["kept"]
+    assert any(j["largest"] > 5e-4 for j in doc["joint_errors"]["joints"])
+    none = kincal.calibrate(paper_model, data, cross_validate="none", joint_errors="none")
+    assert "joint_errors" not in none.to_dict()
+    with pytest.raises(kincal.InputError, match="joint_errors 'wobble'"):
+        kincal.calibrate(paper_model, data, joint_errors="wobble")
+    with pytest.raises(kincal.InputError, match="gravity"):
+        kincal.calibrate(paper_model, data, gravity=(0, 0, 0))

@@ -155,9 +155,9 @@ struct CalibrationWorkflowResult {
   std::optional<FrameEstimate> frames;
   FitQuality start_quality;  ///< at the start (after the closed-form frames)
   std::vector<int> candidates;
-  /// With the joint error families chosen by the data: the candidates before the choice, which
-  /// the nested cross-validation chooses from again in every fold (empty otherwise). The model
-  /// keeps the terms of the families left out, at zero; calibratedModel() leaves them out.
+  /// With the joint error families chosen by the data: the model with every family's terms and
+  /// its candidates, which the nested cross-validation chooses from again in every fold.
+  std::optional<KinematicModel> model_all_joint_errors;
   std::vector<int> candidates_all_joint_errors;
   /// The data's choice of the joint error families: geometry alone, then each tried.
   std::vector<FamilyTrial> family_trials;
