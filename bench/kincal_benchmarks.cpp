@@ -38,6 +38,8 @@
 #include "kincal/campaign/simulation.hpp"
 #include "kincal/campaign/constraint_simulation.hpp"
 #include "kincal/identify/constraint_pipeline.hpp"
+#include "kincal/identify/calibration_workflow.hpp"
+#include "kincal/model/joint_errors.hpp"
 
 namespace kincal::bench {
 namespace {
@@ -353,6 +355,85 @@ void singularValuesOf(benchmark::State& state, const std::string& model_name, in
   state.counters["max_difference_to_jacobi"] = difference;
 }
 
+// A robot whose joints give way under gravity (up to 2 mrad at the largest torque of random
+// link masses) measured at `poses` poses with 0.02 mm of noise per coordinate (cached).
+const MeasurementSet& compliantRobot(const std::string& model_name, int poses) {
+  static std::map<std::pair<std::string, int>, MeasurementSet> cache;
+  const auto key = std::make_pair(model_name, poses);
+  auto found = cache.find(key);
+  if (found != cache.end()) return found->second;
+  const KinematicModel model = builtinModel(model_name);
+  Random rng(20261222 + static_cast<std::uint64_t>(poses));
+  Eigen::VectorXd truth = drawParameterErrors(model, {}, rng);
+  SimulatedJointErrors elastic;
+  elastic.deflection_rad = 2e-3;
+  const KinematicModel robot = withSimulatedJointErrors(model, elastic, rng, &truth);
+  MeasurementSet data = simulateMeasurements(robot, truth, randomConfigurations(model, poses, rng),
+                                             NoiseModel::gaussian(0.02), rng);
+  return cache.emplace(key, std::move(data)).first->second;
+}
+
+// The default calibration with the joint error terms (as `kincal calibrate` runs it, without its
+// outer cross-validation): the families chosen by the data, the weights, the uncertainty.
+void jointErrorCalibration(benchmark::State& state, const std::string& model_name, int poses,
+                           bool nested_cross_validation) {
+  const KinematicModel model = builtinModel(model_name);
+  const MeasurementSet& data = compliantRobot(model_name, poses);
+  CalibrationWorkflowOptions options;
+  if (!nested_cross_validation) options.cross_validation.kind = CrossValidationRequest::Kind::kNone;
+  CalibrationWorkflowResult r;
+  for (auto _ : state) {
+    r = runCalibrationWorkflow(model, data, options);
+    benchmark::DoNotOptimize(r.run.result.error.data());
+  }
+  if (!r.usable()) state.SkipWithError(("calibration not usable: " + r.message).c_str());
+  state.counters["parameters"] = static_cast<double>(r.run.result.parameters.size());
+  state.counters["joint_error_terms"] = static_cast<double>(jointErrorParameters(r.model).size());
+}
+
+// The default calibration run with the joint error terms (runCalibration, select cv): the
+// gravity family chosen by the data against the geometry alone, then the set solved.
+void jointErrorRun(benchmark::State& state, const std::string& model_name, int poses) {
+  const KinematicModel nominal = builtinModel(model_name);
+  const MeasurementSet& data = compliantRobot(model_name, poses);
+  JointErrorRequest request;
+  request.families = {JointErrorFamily::kGravityRegressor};
+  const KinematicModel model = withJointErrorTerms(nominal, request, configurations(data));
+  CalibrationRunOptions options;
+  options.selection = ParameterSelection::kCrossValidation;
+  CalibrationRun run;
+  for (auto _ : state) {
+    run = runCalibration(model, data, defaultFreeParameters(model), options);
+    benchmark::DoNotOptimize(run.result.error.data());
+  }
+  requireUsable(state, run.result);
+  state.counters["parameters"] = static_cast<double>(run.result.parameters.size());
+}
+
+// Nested leave-one-configuration-out of the default calibration with joint errors: in every
+// fold the families and the parameter set chosen again, then solved.
+void jointErrorNestedLeaveOneOut(benchmark::State& state, const std::string& model_name,
+                                 int poses) {
+  const KinematicModel nominal = builtinModel(model_name);
+  const MeasurementSet& data = compliantRobot(model_name, poses);
+  JointErrorRequest request;
+  request.families = {JointErrorFamily::kGravityRegressor};
+  const KinematicModel model = withJointErrorTerms(nominal, request, configurations(data));
+  CalibrationRunOptions options;
+  options.selection = ParameterSelection::kCrossValidation;
+  const FitFunction fit = makeCalibrationRunFit(model, defaultFreeParameters(model), options);
+  CrossValidationOptions loo;
+  loo.scheme = CrossValidationScheme::kLeaveOneOut;
+  CrossValidationResult cv;
+  for (auto _ : state) {
+    cv = crossValidate(data, loo, fit);
+    benchmark::DoNotOptimize(cv.after.rms_mm);
+  }
+  if (!cv.usable()) state.SkipWithError(("cross-validation failed: " + cv.message).c_str());
+  state.counters["folds"] = cv.fold_count;
+  state.counters["held_out_rms_mm"] = cv.after.rms_mm;
+}
+
 void registerAll() {
   using benchmark::RegisterBenchmark;
   const std::string paper = "irb140-paper";
@@ -405,6 +486,22 @@ void registerAll() {
   }
   RegisterBenchmark(("pipeline_paper/" + paper + "/30").c_str(), paperPipeline, paper, 30)
       ->Unit(benchmark::kMicrosecond);
+  // Joint errors: the default calibration on 50 poses, its nested leave-one-configuration-out,
+  // and the whole default run (nested 5-fold cross-validation included) on 5,000 poses.
+  RegisterBenchmark(("joint_errors/calibration/" + paper + "/50").c_str(), jointErrorCalibration,
+                    paper, 50, false)
+      ->Unit(benchmark::kMillisecond);
+  RegisterBenchmark(("joint_errors/run_calibration/" + paper + "/50").c_str(), jointErrorRun,
+                    paper, 50)
+      ->Unit(benchmark::kMillisecond);
+  RegisterBenchmark(("joint_errors/nested_loo/" + paper + "/50").c_str(),
+                    jointErrorNestedLeaveOneOut, paper, 50)
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(1);
+  RegisterBenchmark(("joint_errors/workflow/" + paper + "/5000").c_str(), jointErrorCalibration,
+                    paper, 5000, true)
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(1);
   for (int positions : {1, 3}) {
     const std::string where = "constraint_run/panda/" + std::to_string(positions) + "-positions/";
     RegisterBenchmark((where + "cv").c_str(), constraintRun, positions,

@@ -84,19 +84,28 @@ JointErrorSelection selectJointErrorFamilies(const KinematicModel& model,
                                              const Eigen::VectorXd& start,
                                              double standard_errors) {
   JointErrorSelection out;
-  // The trials need the choice alone; the set kept gets its curve at the end, when asked.
+  // The trials need the choice alone; the set kept gets its curve when asked: the last trial is
+  // run with it (when kept, it is the set), else the set kept is selected again.
   ModelSelectionOptions trial_options = options;
   trial_options.curve = false;
+  std::vector<JointErrorFamily> families_to_try;
+  for (JointErrorFamily family : jointErrorFamilies(model)) {
+    const std::vector<int> tried = withFamily(model, {}, candidates, family);
+    if (!tried.empty()) families_to_try.push_back(family);
+  }
   out.candidates = geometryCandidates(model, candidates);
-  out.selection = selectModel(model, data, out.candidates, trial_options, start);
+  out.selection = selectModel(model, data, out.candidates,
+                              families_to_try.empty() ? options : trial_options, start);
+  bool has_curve = families_to_try.empty() || !options.curve;
   out.trials.push_back(trialOf(out.selection, {}));
   out.trials.back().kept = true;
-  for (JointErrorFamily family : jointErrorFamilies(model)) {
+  for (size_t f = 0; f < families_to_try.size(); ++f) {
+    const JointErrorFamily family = families_to_try[f];
+    const bool last = f + 1 == families_to_try.size();
     const std::vector<int> tried = withFamily(model, out.candidates, candidates, family);
-    if (tried.size() == out.candidates.size()) continue;  // none of its terms is a candidate
     std::vector<JointErrorFamily> families = out.kept;
     families.push_back(family);
-    ModelSelection s = selectModel(model, data, tried, trial_options, start);
+    ModelSelection s = selectModel(model, data, tried, last ? options : trial_options, start);
     FamilyTrial trial = trialOf(s, families);
     const CandidateModel* before = chosenOf(out.selection);
     const CandidateModel* after = chosenOf(s);
@@ -110,11 +119,11 @@ JointErrorSelection selectJointErrorFamilies(const KinematicModel& model,
       out.kept = families;
       out.candidates = tried;
       out.selection = std::move(s);
+      has_curve = last || !options.curve;
     }
     out.trials.push_back(trial);
   }
-  // The set kept, with its curve when asked (the trials had none).
-  if (options.curve) out.selection = selectModel(model, data, out.candidates, options, start);
+  if (!has_curve) out.selection = selectModel(model, data, out.candidates, options, start);
   return out;
 }
 

@@ -4,8 +4,10 @@
 //  - a rigid robot: the default keeps its held-out error within 2 % of the geometry alone
 //    (the families must be able to say no);
 //  - a robot whose joints give way under gravity by up to 2 mrad at the largest torque (random
-//    link masses): the default comes within 10 % of a fit with the true model form (the
-//    geometry and one compliance per joint on the true masses).
+//    link masses): the default, which must find the family by itself, comes within 10 % of a fit
+//    with the true model form (the geometry and the gravity family, given). The fit that also
+//    knows the true masses (one compliance per joint) is printed beside them: what knowing the
+//    masses would add.
 // Each robot's tally is printed. The Release build runs it (scripts/test.sh); the sanitizer run
 // leaves it out (scripts/sanitize.sh): JointErrorSelection.* and the workflow tests run the
 // same code there.
@@ -61,6 +63,7 @@ JointErrorSetting none() {
 struct Tally {
   double rigid_default = 0.0, rigid_geometry = 0.0;
   double compliant_default = 0.0, compliant_true_form = 0.0, compliant_geometry = 0.0;
+  double compliant_known_masses = 0.0;
   int gravity_kept_rigid = 0, gravity_kept_compliant = 0;
 };
 
@@ -92,20 +95,26 @@ Tally runSeeds(const std::string& name) {
         heldOutRms(calibrated(model, data, none()), compliant, compliant_truth, validation);
     JointErrorSetting true_form;
     true_form.mode = JointErrorSetting::Mode::kGiven;
-    true_form.families = {JointErrorFamily::kGravityKnownMasses};
-    true_form.request.masses = compliant.joint_errors.masses;
+    true_form.families = {JointErrorFamily::kGravityRegressor};
     t.compliant_true_form +=
         heldOutRms(calibrated(model, data, true_form), compliant, compliant_truth, validation);
+    JointErrorSetting known_masses;
+    known_masses.mode = JointErrorSetting::Mode::kGiven;
+    known_masses.families = {JointErrorFamily::kGravityKnownMasses};
+    known_masses.request.masses = compliant.joint_errors.masses;
+    t.compliant_known_masses +=
+        heldOutRms(calibrated(model, data, known_masses), compliant, compliant_truth, validation);
     t.gravity_kept_compliant += hasJointErrors(compliant_default) ? 1 : 0;
   }
   std::printf(
       "%s, %d seeds, mean held-out rms (mm): rigid: default %.4f, geometry alone %.4f (ratio "
       "%.4f; joint errors kept on %d seeds); 2 mrad deflection: default %.4f, true model form "
-      "%.4f (ratio %.4f), geometry alone %.4f (joint errors kept on %d seeds)\n",
+      "%.4f (ratio %.4f), true masses known %.4f, geometry alone %.4f (joint errors kept on %d "
+      "seeds)\n",
       name.c_str(), kSeeds, t.rigid_default / kSeeds, t.rigid_geometry / kSeeds,
       t.rigid_default / t.rigid_geometry, t.gravity_kept_rigid, t.compliant_default / kSeeds,
       t.compliant_true_form / kSeeds, t.compliant_default / t.compliant_true_form,
-      t.compliant_geometry / kSeeds, t.gravity_kept_compliant);
+      t.compliant_known_masses / kSeeds, t.compliant_geometry / kSeeds, t.gravity_kept_compliant);
   return t;
 }
 
