@@ -286,7 +286,7 @@ const std::vector<std::string> kTrackerOnlyOptions = {
     "--weights", "--register",     "--export-table",     "--mu0",    "--lambda",
     "--orientation-frame",         "--no-reanalyze",     "--accept-implausible",
     "--ur-calibration", "--export-ur-calibration", "--urdf-world-link", "--urdf-tcp-joint",
-    "--urdf-tcp-link", "--joint-errors", "--gravity", "--harmonic-orders"};
+    "--urdf-tcp-link"};
 
 /// Options of the constraint path that the tracker path does not use.
 const std::vector<std::string> kConstraintOnlyOptions = {
@@ -455,6 +455,9 @@ CommandRunner addCalibrateCommand(CLI::App& app) {
     shared.no_report = o->no_report;
     shared.command_line = commandLine();
     shared.accept_poor_fit = o->setup.accept_poor_fit;
+    shared.joint_errors = o->joint_errors;
+    shared.gravity = o->gravity;
+    shared.harmonic_orders = o->harmonic_orders;
     return runConstraintCalibration(*constraints, shared);
   };
 }

@@ -197,9 +197,28 @@ ConstraintWorkflowOptions workflowOptions(const ConstraintCliOptions& o,
 
 }  // namespace
 
+/// The model with the joint error families of --joint-errors LIST (auto and none: as it is),
+/// scaled on the configurations of the rows; known masses from the URDF.
+KinematicModel withRequestedJointErrors(const KinematicModel& model, const ConstraintSet& all,
+                                        const SharedCalibrateInputs& shared) {
+  JointErrorSetting setting = jointErrorsSetting(shared.joint_errors, "--joint-errors");
+  if (setting.mode != JointErrorSetting::Mode::kGiven) return model;
+  JointErrorRequest request;
+  request.families = setting.families;
+  request.gravity_base_m_s2 = gravitySetting(shared.gravity, "--gravity");
+  request.harmonic_orders = harmonicOrdersSetting(shared.harmonic_orders, "--harmonic-orders");
+  if (isUrdfPath(shared.model)) request.masses = readUrdfGravity(shared.model, shared.urdf).masses;
+  std::vector<Eigen::VectorXd> qs;
+  for (const ConstraintGroup& g : all.groups) {
+    qs.insert(qs.end(), g.configurations.begin(), g.configurations.end());
+  }
+  return withJointErrorTerms(model, request, qs);
+}
+
 int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
-  const KinematicModel model = loadModelForCli(shared.model, shared.urdf);
-  ConstraintSet all = readConstraints(o, model);
+  const KinematicModel read_model = loadModelForCli(shared.model, shared.urdf);
+  ConstraintSet all = readConstraints(o, read_model);
+  const KinematicModel model = withRequestedJointErrors(read_model, all, shared);
   if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
   const ConstraintWorkflowOptions options = workflowOptions(o, shared, complianceGravity(o, shared));
   requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});

@@ -45,6 +45,8 @@ struct SharedCalibrateInputs {
   bool no_report = false;
   std::string command_line;   ///< as typed, for the report
   bool accept_poor_fit = false;  ///< write the model even when the fit does not explain the rows
+  /// --joint-errors, --gravity, --harmonic-orders as typed.
+  std::string joint_errors = "auto", gravity = "0,0,-1", harmonic_orders = "1,2";
 };
 
 /// Adds --sockets, --socket-distance, --distance-sigma-mm, --contact-sigma-mm, --train,
