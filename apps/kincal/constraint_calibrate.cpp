@@ -162,7 +162,13 @@ void writeOutputs(const KinematicModel& model, const ConstraintCliOptions& o,
   if (!shared.export_urdf.empty()) {
     UrdfExportOptions urdf;
     urdf.tcp_link = "ball_link";
-    writeUrdf(calibrated, shared.export_urdf, urdf);
+    writeUrdf(withoutJointErrorTerms(calibrated), shared.export_urdf, urdf);
+    if (hasJointErrors(calibrated)) {
+      fmt::print(stderr, "kincal: warning: {} holds the geometry alone: the joint errors are "
+                         "left out (the model file holds them; kincal compensate carries them "
+                         "to the robot)\n",
+                 shared.export_urdf);
+    }
   }
   if (!o.figure.empty()) {
     fmt::print("figure: {}\n", renderFigure(constraintConsistencyFigure(doc), o.figure).png_path);
@@ -197,12 +203,22 @@ ConstraintWorkflowOptions workflowOptions(const ConstraintCliOptions& o,
 
 }  // namespace
 
-/// The model with the joint error families of --joint-errors LIST (auto and none: as it is),
-/// scaled on the configurations of the rows; known masses from the URDF.
+/// The model with the joint error families of --joint-errors LIST, scaled on the
+/// configurations of the rows, the known masses from the URDF. With the constraint rows the
+/// families are given, not chosen: auto and none fit the geometry alone (and --joint-compliance
+/// its compliance).
 KinematicModel withRequestedJointErrors(const KinematicModel& model, const ConstraintSet& all,
+                                        const ConstraintCliOptions& o,
                                         const SharedCalibrateInputs& shared) {
-  JointErrorSetting setting = jointErrorsSetting(shared.joint_errors, "--joint-errors");
+  const JointErrorSetting setting = jointErrorsSetting(shared.joint_errors, "--joint-errors");
   if (setting.mode != JointErrorSetting::Mode::kGiven) return model;
+  for (JointErrorFamily f : setting.families) {
+    if (o.joint_compliance && f != JointErrorFamily::kHarmonic) {
+      throw InputError(fmt::format("--joint-compliance and --joint-errors {} model the same "
+                                   "deflection under gravity; give one of them",
+                                   jointErrorFamilyName(f)));
+    }
+  }
   JointErrorRequest request;
   request.families = setting.families;
   request.gravity_base_m_s2 = gravitySetting(shared.gravity, "--gravity");
@@ -218,9 +234,10 @@ KinematicModel withRequestedJointErrors(const KinematicModel& model, const Const
 int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
   const KinematicModel read_model = loadModelForCli(shared.model, shared.urdf);
   ConstraintSet all = readConstraints(o, read_model);
-  const KinematicModel model = withRequestedJointErrors(read_model, all, shared);
+  const KinematicModel model = withRequestedJointErrors(read_model, all, o, shared);
   if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
-  const ConstraintWorkflowOptions options = workflowOptions(o, shared, complianceGravity(o, shared));
+  const ConstraintWorkflowOptions options =
+      workflowOptions(o, shared, complianceGravity(o, shared));
   requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
   std::unique_ptr<ProgressBar> bar;
   const auto progress = [&bar](int done, int total) {
