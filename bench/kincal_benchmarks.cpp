@@ -431,7 +431,6 @@ void jointErrorNestedLeaveOneOut(benchmark::State& state, const std::string& mod
   }
   if (!cv.usable()) state.SkipWithError(("cross-validation failed: " + cv.message).c_str());
   state.counters["folds"] = cv.fold_count;
-  state.counters["held_out_rms_mm"] = cv.after.rms_mm;
 }
 
 void registerAll() {

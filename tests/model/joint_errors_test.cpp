@@ -119,7 +119,19 @@ TEST(JointErrors, JacobianColumnsOfEveryFamilyMatchFiniteDifferences) {
   Random rng(3);
   for (const std::string name : {"irb140-paper", "ur5", "iiwa14"}) {
     SCOPED_TRACE(name);
-    KinematicModel model = withTerms(builtinModel(name), kAllFamilies, rng);
+    const KinematicModel rigid = builtinModel(name);
+    JointErrorRequest request;
+    request.families = {JointErrorFamily::kGravityRegressor, JointErrorFamily::kHarmonic,
+                        JointErrorFamily::kGravityKnownMasses};
+    for (size_t k = 0; k < rigid.chain.size(); ++k) {
+      if (rigid.chain[k].joint < 0) continue;
+      request.masses.push_back({"body", static_cast<int>(k), rng.uniform(1, 20),
+                                Eigen::Vector3d(rng.uniform(-100, 100), rng.uniform(-100, 100),
+                                                rng.uniform(-100, 100))});
+    }
+    const KinematicModel model =
+        withJointErrorTerms(rigid, request, randomConfigurations(rigid, 20, rng));
+    ASSERT_FALSE(jointErrorParameters(model, JointErrorFamily::kGravityKnownMasses).empty());
     for (int trial = 0; trial < 3; ++trial) {
       const Eigen::VectorXd q = randomConfigurations(model, 1, rng)[0];
       // At zero coefficients every column is exact; with coefficients, the coefficients' own.
