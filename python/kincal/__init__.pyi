@@ -166,7 +166,10 @@ def calibrate(model: Model, data: Measurements, *, register: str = "auto", robus
               validation: Optional[Measurements] = None, select: str = "cv",
               weights: str = "auto", orientation_frame: str = "auto",
               accept_poor_fit: bool = False,
-              accept_implausible: bool = False) -> CalibrationResult: ...
+              accept_implausible: bool = False,
+              joint_errors: Union[str, Sequence[str]] = "auto",
+              gravity: Sequence[float] = (0.0, 0.0, -1.0),
+              harmonic_orders: Sequence[int] = (1, 2)) -> CalibrationResult: ...
 def evaluate(model: Model, data: Measurements) -> Record: ...
 def calibrate_sockets(model: Model, sockets: str, *, socket_distance_mm: Optional[float] = None,
                       train: Sequence[str] = (), test: Sequence[str] = (),
