@@ -187,6 +187,23 @@ TEST(JointErrors, ModelFileKeepsTermsScalesAndCoefficients) {
   EXPECT_EQ(modelToYaml(read), modelToYaml(calibrated));
 }
 
+TEST(JointErrors, TheModelFilesOfTheRepositoryHoldTheirFamilies) {
+  // A calibrated model (the gravity regressor) and a simulated true robot (known masses and
+  // harmonics), as kincal wrote them; also seeds of the model file fuzzer.
+  const KinematicModel calibrated =
+      readModelYaml(testing::sourcePath("tests/data/joint_errors/irb140-calibrated-gravity.yaml"));
+  EXPECT_EQ(jointErrorFamilies(calibrated),
+            std::vector<JointErrorFamily>{JointErrorFamily::kGravityRegressor});
+  const KinematicModel truth =
+      readModelYaml(testing::sourcePath("tests/data/joint_errors/irb140-true-compliant.yaml"));
+  EXPECT_EQ(jointErrorFamilies(truth),
+            (std::vector<JointErrorFamily>{JointErrorFamily::kGravityKnownMasses,
+                                           JointErrorFamily::kHarmonic}));
+  EXPECT_EQ(truth.joint_errors.masses.size(), 6u);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(6, 0.3);
+  EXPECT_GT(jointErrorsAt(truth, q).cwiseAbs().maxCoeff(), 1e-4);
+}
+
 TEST(JointErrors, ModelFileErrorsNameTheLine) {
   const std::string text =
       "kincal_model: 1\nunits: {length: mm, angle: deg}\n"
