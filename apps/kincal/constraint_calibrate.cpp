@@ -203,41 +203,18 @@ ConstraintWorkflowOptions workflowOptions(const ConstraintCliOptions& o,
 
 }  // namespace
 
-/// The model with the joint error families of --joint-errors LIST, scaled on the
-/// configurations of the rows, the known masses from the URDF. With the constraint rows the
-/// families are given, not chosen: auto and none fit the geometry alone (and --joint-compliance
-/// its compliance).
-KinematicModel withRequestedJointErrors(const KinematicModel& model, const ConstraintSet& all,
-                                        const ConstraintCliOptions& o,
-                                        const SharedCalibrateInputs& shared) {
-  const JointErrorSetting setting = jointErrorsSetting(shared.joint_errors, "--joint-errors");
-  if (setting.mode != JointErrorSetting::Mode::kGiven) return model;
-  for (JointErrorFamily f : setting.families) {
-    if (o.joint_compliance && f != JointErrorFamily::kHarmonic) {
-      throw InputError(fmt::format("--joint-compliance and --joint-errors {} model the same "
-                                   "deflection under gravity; give one of them",
-                                   jointErrorFamilyName(f)));
-    }
-  }
-  JointErrorRequest request;
-  request.families = setting.families;
-  request.gravity_base_m_s2 = gravitySetting(shared.gravity, "--gravity");
-  request.harmonic_orders = harmonicOrdersSetting(shared.harmonic_orders, "--harmonic-orders");
-  if (isUrdfPath(shared.model)) request.masses = readUrdfGravity(shared.model, shared.urdf).masses;
-  std::vector<Eigen::VectorXd> qs;
-  for (const ConstraintGroup& g : all.groups) {
-    qs.insert(qs.end(), g.configurations.begin(), g.configurations.end());
-  }
-  return withJointErrorTerms(model, request, qs);
-}
-
 int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrateInputs& shared) {
-  const KinematicModel read_model = loadModelForCli(shared.model, shared.urdf);
-  ConstraintSet all = readConstraints(o, read_model);
-  const KinematicModel model = withRequestedJointErrors(read_model, all, o, shared);
+  const KinematicModel model = loadModelForCli(shared.model, shared.urdf);
+  ConstraintSet all = readConstraints(o, model);
   if (!shared.data.empty()) all.tracker = readMeasurementsForCli(shared.data, model, shared.csv);
-  const ConstraintWorkflowOptions options =
-      workflowOptions(o, shared, complianceGravity(o, shared));
+  ConstraintWorkflowOptions options = workflowOptions(o, shared, complianceGravity(o, shared));
+  options.joint_errors = jointErrorsSetting(shared.joint_errors, "--joint-errors");
+  options.joint_errors.request.gravity_base_m_s2 = gravitySetting(shared.gravity, "--gravity");
+  options.joint_errors.request.harmonic_orders =
+      harmonicOrdersSetting(shared.harmonic_orders, "--harmonic-orders");
+  if (options.joint_errors.mode == JointErrorSetting::Mode::kGiven && isUrdfPath(shared.model)) {
+    options.joint_errors.request.masses = readUrdfGravity(shared.model, shared.urdf).masses;
+  }
   requireOutputFolders({shared.output, shared.json, shared.export_urdf, o.figure});
   std::unique_ptr<ProgressBar> bar;
   const auto progress = [&bar](int done, int total) {
@@ -252,7 +229,7 @@ int runConstraintCalibration(const ConstraintCliOptions& o, const SharedCalibrat
     fmt::print(stderr, "kincal: {}\n", r.message);
     return kExitNumerical;
   }
-  writeOutputs(model, o, shared, r.run.result, r.toJson());
+  writeOutputs(r.model, o, shared, r.run.result, r.toJson());
   return kExitOk;
 }
 

@@ -179,7 +179,8 @@ def calibrate_sockets(model: Model, sockets: str, *, socket_distance_mm: Optiona
                       contact_sigma_mm: float = 0.05, distance_sigma_mm: float = 0.1,
                       max_iterations: int = 200, accept_poor_fit: bool = False,
                       free: Sequence[str] = (), fix: Sequence[str] = (),
-                      cross_validate: str = "auto") -> Record: ...
+                      cross_validate: str = "auto", joint_errors: Sequence[str] = (),
+                      masses_urdf: Optional[str] = None) -> Record: ...
 def simulate(model: Model, *, poses: int = 30, seed: int = 1, noise: str = "uniform:0:1",
              length_error_mm: float = 1.0, angle_error_rad: float = 0.0005,
              orientation_noise_deg: Optional[float] = None, outliers: float = 0.0,

@@ -82,7 +82,8 @@ void bindConstraints(py::module_& m) {
          std::optional<std::string> urdf_base, std::optional<std::string> urdf_tip,
          const std::string& angle_unit, double contact_sigma_mm, double distance_sigma_mm,
          int max_iterations, bool accept_poor_fit, const std::vector<std::string>& free,
-         const std::vector<std::string>& fix, const std::string& cross_validate) {
+         const std::vector<std::string>& fix, const std::string& cross_validate,
+         const std::vector<std::string>& joint_errors, std::optional<std::string> masses_urdf) {
         const ConstraintSet all = readSockets(
             model, sockets, {socket_distance_mm, angle_unit, contact_sigma_mm, distance_sigma_mm});
         ConstraintWorkflowOptions o;
@@ -98,6 +99,12 @@ void bindConstraints(py::module_& m) {
         o.test = test;
         o.cross_validation = constraintCrossValidationSetting(cross_validate, "cross_validate");
         o.accept_poor_fit = accept_poor_fit;
+        std::string families;
+        for (const std::string& f : joint_errors) families += (families.empty() ? "" : ",") + f;
+        o.joint_errors = jointErrorsSetting(families.empty() ? "auto" : families, "joint_errors");
+        if (o.joint_errors.mode == JointErrorSetting::Mode::kGiven && masses_urdf) {
+          o.joint_errors.request.masses = complianceGravity(masses_urdf, urdf_base, urdf_tip).masses;
+        }
         ConstraintWorkflowResult r;
         {
           py::gil_scoped_release release;
@@ -115,7 +122,8 @@ void bindConstraints(py::module_& m) {
       py::arg("contact_sigma_mm") = kDefaultContactSigma_mm, py::arg("distance_sigma_mm") = 0.1,
       py::arg("max_iterations") = 200, py::arg("accept_poor_fit") = false,
       py::arg("free") = std::vector<std::string>(), py::arg("fix") = std::vector<std::string>(),
-      py::arg("cross_validate") = "auto",
+      py::arg("cross_validate") = "auto", py::arg("joint_errors") = std::vector<std::string>(),
+      py::arg("masses_urdf") = py::none(),
       R"(Calibrates `model` from ball-in-socket recordings, as `kincal calibrate --sockets` does
 (the same library workflow, identify/constraint_workflow.hpp).
 
@@ -132,7 +140,10 @@ added to / removed from the model's default free set. cross_validate: as the pro
 --cross-validate, "auto" (by tool position when several are trained on, else by
 configuration), "none", "positions" or "kfold[:K]". joint_compliance: the path of a URDF whose
 links carry <inertial> masses (imported with urdf_base, urdf_tip, as the model was): each
-joint's compliance under gravity (rad/(N m)) is fitted with the geometry. A fit that does not
+joint's compliance under gravity (rad/(N m)) is fitted with the geometry. joint_errors: the
+pose-dependent joint error families to add to the model, a list of "gravity", "harmonics" and
+"known-masses" (the masses of masses_urdf, a URDF path imported like the model), as the
+program's --joint-errors LIST; empty: the geometry alone. A fit that does not
 explain its rows (contacts or known distances over 20 sigma: a set-up mistake such as a joint
 unit) is not usable, status 'poor fit', unless accept_poor_fit. Returns a SocketCalibration
 record: usable, status, message, warnings, errors (parameter errors, mm, rad), compliance (per

@@ -1,6 +1,8 @@
 // kincal: a whole calibration from constraint rows, step by step.
 #include "kincal/identify/constraint_workflow.hpp"
 
+#include "kincal/model/joint_errors.hpp"
+
 #include <fmt/core.h>
 
 #include <cmath>
@@ -66,6 +68,7 @@ class ConstraintWorkflow {
     r_.test = std::move(split.test);
     r_.run_options = constraintRunOptions(o().rule, o().condition_threshold, o().max_iterations,
                                           o().outlier_factor, o().compliance_gravity);
+    addJointErrorTerms();
     noteInputs();
     r_.candidates =
         candidateParameters(r_.model, o().free, o().fix, settingName(o().spelling, "free"),
@@ -93,6 +96,28 @@ class ConstraintWorkflow {
   ConstraintWorkflowResult finish() {
     r_.log.detach();
     return std::move(r_);
+  }
+
+  /// The joint error families given, added to the model (scaled on every configuration).
+  void addJointErrorTerms() {
+    if (o().joint_errors.mode != JointErrorSetting::Mode::kGiven) return;
+    for (JointErrorFamily f : o().joint_errors.families) {
+      if (!o().compliance_gravity.empty() && f != JointErrorFamily::kHarmonic) {
+        throw InputError(fmt::format(
+            "{} and {} {} model the same deflection under gravity; give one of them",
+            settingName(o().spelling, "joint-compliance"),
+            settingName(o().spelling, "joint-errors"), jointErrorFamilyName(f)));
+      }
+    }
+    JointErrorRequest request = o().joint_errors.request;
+    request.families = o().joint_errors.families;
+    std::vector<Eigen::VectorXd> qs;
+    for (const ConstraintGroup& g : r_.all.groups) {
+      qs.insert(qs.end(), g.configurations.begin(), g.configurations.end());
+    }
+    r_.model = withJointErrorTerms(r_.model, request, qs);
+    r_.log.note(fmt::format("joint errors: {} terms of the families given\n",
+                            r_.model.joint_errors.terms.size()));
   }
 
   void noteInputs() {

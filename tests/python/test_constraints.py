@@ -113,3 +113,27 @@ def test_cross_validation_by_configuration_equals_the_program(cli, tmp_path, jso
     assert mine["cross_validation"]["folds"]
     json_close(mine, theirs)
     assert "panda_joint1.x" not in mine["identifiability"]["identifiable"]
+
+
+def test_joint_error_families_on_sockets_equal_the_program(cli, tmp_path, json_close):
+    """--joint-errors known-masses,harmonics on the real Panda: the same workflow from Python,
+    the families in the calibrated model, the program's JSON."""
+    urdf = str(PANDA / "panda_inertial.urdf")
+    model = kincal.load_model(urdf, urdf_tip="ball_link")
+    ours = kincal.calibrate_sockets(model, str(PANDA / "panda_1"), socket_distance_mm=50.0,
+                                    train=["front"], outliers=3.0, cross_validate="none",
+                                    joint_errors=["known-masses", "harmonics"],
+                                    masses_urdf=urdf, urdf_tip="ball_link")
+    _, theirs = cli("calibrate", "--model", urdf, "--urdf-tip", "ball_link", "--sockets",
+                    PANDA / "panda_1", "--socket-distance", "50mm", "--train", "front",
+                    "--outliers", "3", "--joint-errors", "known-masses,harmonics",
+                    "--cross-validate", "none", "-o", tmp_path / "cal.yaml", "--json",
+                    tmp_path / "r.json", json_path=tmp_path / "r.json")
+    assert ours.usable
+    json_close(ours.to_dict(), theirs)
+    names = [p.name for p in ours.calibrated_model.parameters]
+    assert "panda_joint2.g" in names and "panda_joint2.h1s" in names
+    with pytest.raises(kincal.InputError, match="same deflection"):
+        kincal.calibrate_sockets(model, str(PANDA / "panda_1"), socket_distance_mm=50.0,
+                                 joint_compliance=urdf, urdf_tip="ball_link",
+                                 joint_errors=["known-masses"], masses_urdf=urdf)

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "kincal/identify/calibration_workflow.hpp"
 #include "kincal/identify/constraint_pipeline.hpp"
 #include "kincal/identify/constraint_validation.hpp"
 #include "kincal/identify/workflow_log.hpp"
@@ -56,6 +57,11 @@ struct ConstraintWorkflowOptions {
   double outlier_factor = 0.0;  ///< 0: keep all; > 1: one pass at this multiple of the median
   /// The link masses when each joint's compliance under gravity is fitted; empty: rigid joints.
   GravityModel compliance_gravity;
+  /// Pose-dependent joint errors (joint_errors.hpp): with constraint rows the families are
+  /// given (kGiven: added to the model, scaled on the rows' configurations; the known masses
+  /// from `joint_errors.request.masses`), not chosen: kAuto and kNone fit the geometry alone.
+  /// A gravity family cannot be given with compliance_gravity (the same deflection twice).
+  JointErrorSetting joint_errors;
   std::vector<std::string> free, fix;  ///< parameter names
   std::vector<std::string> train;      ///< tool positions fitted (empty: all)
   std::vector<std::string> test;       ///< with train: the held-out positions reported
