@@ -391,14 +391,18 @@ void jointErrorCalibration(benchmark::State& state, const std::string& model_nam
   state.counters["joint_error_terms"] = static_cast<double>(jointErrorParameters(r.model).size());
 }
 
+// `model_name` with the gravity family's terms, scaled on the configurations of `data`.
+KinematicModel withGravityTerms(const std::string& model_name, const MeasurementSet& data) {
+  JointErrorRequest request;
+  request.families = {JointErrorFamily::kGravityRegressor};
+  return withJointErrorTerms(builtinModel(model_name), request, configurations(data));
+}
+
 // The default calibration run with the joint error terms (runCalibration, select cv): the
 // gravity family chosen by the data against the geometry alone, then the set solved.
 void jointErrorRun(benchmark::State& state, const std::string& model_name, int poses) {
-  const KinematicModel nominal = builtinModel(model_name);
   const MeasurementSet& data = compliantRobot(model_name, poses);
-  JointErrorRequest request;
-  request.families = {JointErrorFamily::kGravityRegressor};
-  const KinematicModel model = withJointErrorTerms(nominal, request, configurations(data));
+  const KinematicModel model = withGravityTerms(model_name, data);
   CalibrationRunOptions options;
   options.selection = ParameterSelection::kCrossValidation;
   CalibrationRun run;
@@ -414,11 +418,8 @@ void jointErrorRun(benchmark::State& state, const std::string& model_name, int p
 // fold the families and the parameter set chosen again, then solved.
 void jointErrorNestedLeaveOneOut(benchmark::State& state, const std::string& model_name,
                                  int poses) {
-  const KinematicModel nominal = builtinModel(model_name);
   const MeasurementSet& data = compliantRobot(model_name, poses);
-  JointErrorRequest request;
-  request.families = {JointErrorFamily::kGravityRegressor};
-  const KinematicModel model = withJointErrorTerms(nominal, request, configurations(data));
+  const KinematicModel model = withGravityTerms(model_name, data);
   CalibrationRunOptions options;
   options.selection = ParameterSelection::kCrossValidation;
   const FitFunction fit = makeCalibrationRunFit(model, defaultFreeParameters(model), options);

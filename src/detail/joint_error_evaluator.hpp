@@ -24,6 +24,10 @@
 
 namespace kincal::detail {
 
+/// The rotation from the robot's base frame (after the chain's row "base") to the world frame,
+/// at nominal + `error` (empty: nominal): what turns the base frame's gravity into the world's.
+Eigen::Matrix3d rotationWorldFromBase(const KinematicModel& model, const Eigen::VectorXd& error);
+
 class JointErrorEvaluator {
  public:
   JointErrorEvaluator() = default;

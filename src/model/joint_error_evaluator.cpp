@@ -35,6 +35,20 @@ std::vector<Frame> framesAtZero(const KinematicModel& model, const Eigen::Vector
 
 }  // namespace
 
+Eigen::Matrix3d rotationWorldFromBase(const KinematicModel& model, const Eigen::VectorXd& error) {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  for (const ChainRow& row : model.rows) {
+    if (row.name != "base") continue;
+    for (int k = row.first; k < row.first + row.count; ++k) {
+      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
+      if (!t.isRotation()) continue;
+      R = R * elementaryTransform(t.motion, t.axis, t.nominal + errorOf(error, static_cast<size_t>(k)))
+                  .linear();
+    }
+  }
+  return R;
+}
+
 JointErrorEvaluator::JointErrorEvaluator(const KinematicModel& model,
                                          const Eigen::VectorXd& error)
     : joints_(kincal::jointCount(model)) {
@@ -64,17 +78,7 @@ JointErrorEvaluator::JointErrorEvaluator(const KinematicModel& model,
     if (slot_of[k] >= 0) joint_slot[static_cast<size_t>(model.chain[k].joint)] = slot_of[k];
   }
   const JointErrorModel& je = model.joint_errors;
-  Eigen::Matrix3d R_world_base = Eigen::Matrix3d::Identity();
-  for (const ChainRow& row : model.rows) {
-    if (row.name != "base") continue;
-    for (int k = row.first; k < row.first + row.count; ++k) {
-      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
-      if (!t.isRotation()) continue;
-      R_world_base = R_world_base *
-                     elementaryTransform(t.motion, t.axis, t.nominal + errorOf(error, k)).linear();
-    }
-  }
-  g_world_ = R_world_base * je.gravity_base_m_s2;
+  g_world_ = rotationWorldFromBase(model, error) * je.gravity_base_m_s2;
   terms_.resize(je.terms.size());
   for (size_t k = 0; k < model.chain.size(); ++k) {
     const ElementaryTransform& t = model.chain[k];

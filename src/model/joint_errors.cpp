@@ -24,26 +24,11 @@ std::string rowName(JointErrorFamily family) {
   return std::string("joint_errors.") + jointErrorFamilyName(family);
 }
 
-/// Rotation from the base frame (after the row "base") to the world frame, at nominal + error.
-Eigen::Matrix3d worldFromBase(const KinematicModel& model, const Eigen::VectorXd& error) {
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  for (const ChainRow& row : model.rows) {
-    if (row.name != "base") continue;
-    for (int k = row.first; k < row.first + row.count; ++k) {
-      const ElementaryTransform& t = model.chain[static_cast<size_t>(k)];
-      if (!t.isRotation()) continue;
-      const double e = error.size() == 0 ? 0.0 : error[k];
-      R = R * elementaryTransform(t.motion, t.axis, t.nominal + e).linear();
-    }
-  }
-  return R;
-}
-
 GravityModel gravityOf(const KinematicModel& model, const Eigen::Vector3d& gravity_base,
                        const std::vector<LinkMass>& masses, const Eigen::VectorXd& error) {
   GravityModel gravity;
   gravity.masses = masses;
-  gravity.gravity_world_m_s2 = worldFromBase(model, error) * gravity_base;
+  gravity.gravity_world_m_s2 = detail::rotationWorldFromBase(model, error) * gravity_base;
   return gravity;
 }
 
