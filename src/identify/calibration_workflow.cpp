@@ -233,8 +233,7 @@ class Workflow {
                                     const std::vector<JointErrorFamily>& added) {
     const std::vector<int> candidates = candidatesOf(model);
     const int equations = distinctPoses(r_.data).equations;
-    size_t count = 0;
-    for (int k : candidates) count += model.chain[static_cast<size_t>(k)].isJointErrorTerm() ? 0 : 1;
+    size_t count = geometryCandidates(model, candidates).size();
     std::vector<JointErrorFamily> drop;
     for (JointErrorFamily family : added) {
       size_t terms = 0;
@@ -370,21 +369,11 @@ class Workflow {
     r_.candidates = kept;
   }
 
-  static std::string familyTrialsText(const std::vector<FamilyTrial>& trials) {
-    JointErrorSelection selection;
-    selection.trials = trials;
-    return selection.text();
-  }
-
   /// The candidates the data must at least determine: with the joint errors chosen by the data,
   /// the geometry's (the families are tried only when affordable).
   size_t requiredCandidates() const {
     if (o().joint_errors.mode != JointErrorSetting::Mode::kAuto) return r_.candidates.size();
-    size_t count = 0;
-    for (int k : r_.candidates) {
-      count += r_.model.chain[static_cast<size_t>(k)].isJointErrorTerm() ? 0 : 1;
-    }
-    return count;
+    return geometryCandidates(r_.model, r_.candidates).size();
   }
 
   void warnOfFewEquations(const MeasurementSet& data, const CalibrationRun& run) {

@@ -11,16 +11,6 @@ namespace {
 
 bool contains(const std::vector<int>& v, int k) { return std::find(v.begin(), v.end(), k) != v.end(); }
 
-/// `candidates` without the joint error coefficients.
-std::vector<int> geometryCandidates(const KinematicModel& model,
-                                    const std::vector<int>& candidates) {
-  std::vector<int> out;
-  for (int k : candidates) {
-    if (!model.chain[static_cast<size_t>(k)].isJointErrorTerm()) out.push_back(k);
-  }
-  return out;
-}
-
 /// `set` with the coefficients of `family` that are among `candidates`, in chain order.
 std::vector<int> withFamily(const KinematicModel& model, const std::vector<int>& set,
                             const std::vector<int>& candidates, JointErrorFamily family) {
@@ -127,7 +117,7 @@ JointErrorSelection selectJointErrorFamilies(const KinematicModel& model,
   return out;
 }
 
-std::string JointErrorSelection::text() const {
+std::string familyTrialsText(const std::vector<FamilyTrial>& trials) {
   std::string out = "joint error families (estimated held-out position rms, leave one "
                     "configuration out):\n";
   for (const FamilyTrial& t : trials) {

@@ -127,10 +127,7 @@ double JointErrorSummary::geometryOnlyPressRms() const {
 std::string JointErrorSummary::text() const { return jointsText() + familiesText(); }
 
 std::string JointErrorSummary::familiesText() const {
-  if (trials.empty()) return "";
-  JointErrorSelection selection;
-  selection.trials = trials;
-  return selection.text();
+  return trials.empty() ? "" : familyTrialsText(trials);
 }
 
 std::string JointErrorSummary::jointsText() const {

@@ -24,7 +24,10 @@ Eigen::Isometry3d forwardKinematics(const KinematicModel& model, const Eigen::Ve
                                     const Eigen::VectorXd& error, int target) {
   // The frame is carried as (R, o) and each elementary transform touches only the columns it
   // changes: a third of the work of multiplying 4x4 transforms.
-  const Eigen::VectorXd q_actual = effectiveJointValues(model, q, error);
+  // A rigid model reads the joints as given (no copy on this path).
+  Eigen::VectorXd with_errors;
+  if (hasJointErrors(model)) with_errors = effectiveJointValues(model, q, error);
+  const Eigen::VectorXd& q_actual = hasJointErrors(model) ? with_errors : q;
   detail::Frame frame;
   for (size_t k = 0; k < model.chain.size(); ++k) {
     const ElementaryTransform& t = model.chain[k];

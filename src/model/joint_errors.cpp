@@ -182,6 +182,15 @@ std::vector<int> jointErrorParameters(const KinematicModel& model, JointErrorFam
   return out;
 }
 
+std::vector<int> geometryCandidates(const KinematicModel& model,
+                                    const std::vector<int>& candidates) {
+  std::vector<int> out;
+  for (int k : candidates) {
+    if (!model.chain[static_cast<size_t>(k)].isJointErrorTerm()) out.push_back(k);
+  }
+  return out;
+}
+
 std::vector<JointErrorFamily> jointErrorFamilies(const KinematicModel& model) {
   std::vector<JointErrorFamily> out;
   for (const JointErrorTerm& term : model.joint_errors.terms) {

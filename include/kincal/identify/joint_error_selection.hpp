@@ -49,6 +49,9 @@ struct FamilyTrial {
   int parameters = 0;  ///< parameters of the chosen candidate
 };
 
+/// The trials in a few lines: each one's estimate, its gain and whether it was kept.
+std::string familyTrialsText(const std::vector<FamilyTrial>& trials);
+
 /// Outcome of the choice.
 struct JointErrorSelection {
   ModelSelection selection;           ///< of the set kept
@@ -56,8 +59,8 @@ struct JointErrorSelection {
   std::vector<JointErrorFamily> kept;  ///< families kept, in the order tried
   std::vector<FamilyTrial> trials;    ///< geometry alone first, then one per family
 
-  /// A few lines: each trial's estimate, its gain and whether it was kept.
-  std::string text() const;
+  /// familyTrialsText(trials).
+  std::string text() const { return familyTrialsText(trials); }
 };
 
 /// Selects the set on `candidates` without the joint error coefficients, then adds the model's

@@ -64,6 +64,10 @@ inline bool hasJointErrors(const KinematicModel& model) { return !model.joint_er
 std::vector<int> jointErrorParameters(const KinematicModel& model);
 std::vector<int> jointErrorParameters(const KinematicModel& model, JointErrorFamily family);
 
+/// `candidates` (chain indices) without the joint error coefficients: the geometry's.
+std::vector<int> geometryCandidates(const KinematicModel& model,
+                                    const std::vector<int>& candidates);
+
 /// The families the model has terms of, in the order of their first term.
 std::vector<JointErrorFamily> jointErrorFamilies(const KinematicModel& model);
 
